@@ -1,0 +1,53 @@
+#pragma once
+// Typed, validated reading of YAML configuration. Every error names the full
+// key path and the allowed range, e.g. "config: mpc.horizon = 0 is out of range [1, 100]".
+// Unknown keys are errors too (a typo must not silently fall back to a default).
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "quietstep/common/types.h"
+
+namespace quietstep {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ConfigReader {
+ public:
+  // `path` is the dotted prefix used in messages ("" for the root).
+  ConfigReader(YAML::Node node, std::string path);
+
+  // Each read leaves `value` untouched when the key is absent (the default stays).
+  void read(const std::string& key, double& value, double min, double max);
+  void read(const std::string& key, int& value, int min, int max);
+  void read(const std::string& key, bool& value);
+  void read(const std::string& key, std::string& value, const std::set<std::string>& allowed);
+  void read(const std::string& key, Vec3& value, double min, double max);
+  void read(const std::string& key, Vec4& value, double min, double max);
+
+  bool has(const std::string& key) const;
+  // A nested mapping (empty reader when absent).
+  ConfigReader child(const std::string& key);
+  // Throws on keys that were never read.
+  void rejectUnknownKeys() const;
+
+ private:
+  std::string fullKey(const std::string& key) const;
+  YAML::Node scalarNode(const std::string& key);
+  template <int N>
+  void readVector(const std::string& key, Eigen::Matrix<double, N, 1>& value, double min, double max);
+
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+// Loads a YAML file; throws ConfigError naming the file on a missing file or a syntax error.
+YAML::Node loadYamlFile(const std::string& filename);
+
+}  // namespace quietstep

@@ -1,0 +1,54 @@
+#pragma once
+// Foothold selection: Raibert heuristic with the capture-point feedback term
+// (Di Carlo et al. 2018 / Kim et al. 2019), without the Cheetah defects listed in
+// shared/reference/anchors.md (no dt factor in the lateral term, gain sqrt(h/g)
+// instead of a hard-coded 0.03, a kinematic clamp around the hip).
+//
+// For leg i, with t_td the time until touchdown and T_st the stance time:
+//   hip_td   = p + v_cmd_world * t_td + Rz(yaw + yaw_rate_cmd * t_td) * hip_i
+//              (hip_i: nominal foot point under the hip, body frame, xy only)
+//   raibert  = v_cmd_world * T_st / 2
+//   capture  = sqrt(h / g) * (v_world - v_cmd_world)
+//   centrif  = (h / (2 g)) * (v_world x omega_cmd_world)       (xy components)
+//   foothold = hip_td + clamp_xy(raibert + capture + centrif, max_offset)
+//   foothold.z = ground_height
+// v_cmd_world is the commanded body velocity rotated by the current yaw, v_world the
+// measured horizontal velocity, h the nominal COM height.
+#include "quietstep/common/legs.h"
+#include "quietstep/common/types.h"
+
+namespace quietstep::planning {
+
+struct FootholdParams {
+  double gravity = 9.81;
+  double capture_gain_scale = 1.0;  // multiplies sqrt(h/g), >= 0
+  double max_offset = 0.25;         // m, |x| and |y| clamp of the offset from hip_td, > 0
+};
+
+struct FootholdInput {
+  Vec3 position_world = Vec3::Zero();   // trunk origin
+  double yaw = 0.0;
+  Vec3 velocity_world = Vec3::Zero();   // measured, only x, y used
+  Vec3 velocity_cmd_body = Vec3::Zero();  // commanded (vx, vy), z ignored
+  double yaw_rate_cmd = 0.0;
+  double com_height = 0.30;             // h in the gains, > 0
+  double ground_height = 0.0;
+  double stance_time = 0.25;            // T_st
+};
+
+class FootholdPlanner {
+ public:
+  // hip_xy_body: nominal foot position (x, y) under each hip in the body frame, per leg.
+  FootholdPlanner(const std::array<Vec3, kNumLegs>& nominal_foot_body, FootholdParams params);
+
+  // time_to_touchdown >= 0.
+  Vec3 plan(Leg leg, const FootholdInput& in, double time_to_touchdown) const;
+
+  const FootholdParams& params() const { return params_; }
+
+ private:
+  std::array<Vec3, kNumLegs> nominal_;
+  FootholdParams params_;
+};
+
+}  // namespace quietstep::planning
