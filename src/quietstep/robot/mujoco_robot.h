@@ -1,0 +1,118 @@
+#pragma once
+// The simulated Go1: MuJoCo 2.2.2 stepping a scene, the Unitree motor law evaluated at
+// every physics step with torque saturation, an optional command delay and sensor
+// noise, external forces for disturbances, and ground truth for tests and metrics.
+#include <array>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "quietstep/common/legs.h"
+#include "quietstep/robot/robot_interface.h"
+
+struct mjModel_;
+struct mjData_;
+
+namespace quietstep::robot {
+
+struct SensorNoise {
+  double gyro_std = 0.0;        // rad/s
+  double accel_std = 0.0;       // m/s^2
+  double joint_pos_std = 0.0;   // rad
+  double joint_vel_std = 0.0;   // rad/s
+  double foot_force_std = 0.0;  // N
+};
+
+struct MujocoRobotConfig {
+  std::string scene_path;             // MJCF scene including the robot
+  double physics_dt = 0.001;          // s, also the motor-law rate
+  double command_delay = 0.0;         // s, from write() to the motors
+  SensorNoise noise;                  // all zero: exact sensors
+  unsigned seed = 1;                  // for the noise
+  std::string initial_keyframe = "lying";  // keyframe of the scene to start from ("" = model default)
+};
+
+// A force applied at a point of a body during [start, start + duration).
+struct ExternalForce {
+  std::string body = "trunk";
+  Vec3 point_body = Vec3::Zero();   // application point in the body frame
+  Vec3 force_world = Vec3::Zero();  // N
+  double start = 0.0;               // s, simulation time
+  double duration = 0.0;            // s
+};
+
+struct GroundTruth {
+  double time = 0.0;
+  RobotState state;                              // trunk pose and velocities, joints
+  std::array<Vec3, kNumLegs> foot_position_world;
+  std::array<Vec3, kNumLegs> foot_velocity_world;
+  std::array<double, kNumLegs> foot_normal_force{};  // N, summed over the foot's contacts
+  bool non_foot_contact = false;                     // trunk or a leg link touches the world
+};
+
+class MujocoRobot final : public RobotInterface {
+ public:
+  // Throws std::runtime_error naming the file on a load failure, or the bad setting.
+  explicit MujocoRobot(const MujocoRobotConfig& config);
+  ~MujocoRobot() override;
+  MujocoRobot(const MujocoRobot&) = delete;
+  MujocoRobot& operator=(const MujocoRobot&) = delete;
+
+  SensorData read() override;
+  // Non-finite fields make the whole command a damping command (counted).
+  void write(const LowCommand& command) override;
+
+  // Advances the simulation by `duration` (a whole number of physics steps).
+  void step(double duration);
+  void addExternalForce(const ExternalForce& force);
+  // A force computed every physics step, e.g. a handler's spring-damper pull.
+  using ForceField = std::function<Vec3(const GroundTruth&)>;
+  void addForceField(const std::string& body, const Vec3& point_body, ForceField field);
+
+  double time() const;
+  double physicsDt() const { return config_.physics_dt; }
+  GroundTruth groundTruth() const;
+  int rejectedCommands() const { return rejected_commands_; }
+
+  const mjModel_* mujocoModel() const { return model_; }
+  mjData_* mujocoData() { return data_; }
+
+ private:
+  struct TimedCommand {
+    double apply_time;
+    LowCommand command;
+  };
+  struct ForceFieldEntry {
+    int body;
+    Vec3 point_body;
+    ForceField field;
+  };
+  void lookUpIds();
+  void physicsStep();
+  void applyMotorLaw();
+  void applyExternalForces();
+  Vec3 pointWorld(int body, const Vec3& point_body) const;
+  void addForceAtPoint(int body, const Vec3& point_world, const Vec3& force_world);
+
+  MujocoRobotConfig config_;
+  mjModel_* model_ = nullptr;
+  mjData_* data_ = nullptr;
+  std::deque<TimedCommand> pending_;
+  LowCommand active_;
+  std::vector<std::pair<int, ExternalForce>> forces_;
+  std::vector<ForceFieldEntry> fields_;
+  Vec12 applied_torque_ = Vec12::Zero();
+  int rejected_commands_ = 0;
+  std::mt19937 rng_;
+
+  // Indices into the model.
+  int trunk_body_ = -1;
+  std::array<int, kNumJoints> qpos_adr_{}, qvel_adr_{}, actuator_{};
+  std::array<int, kNumLegs> foot_geom_{}, foot_site_{}, foot_sensor_{};
+  int sensor_quat_ = -1, sensor_gyro_ = -1, sensor_acc_ = -1;
+};
+
+}  // namespace quietstep::robot
