@@ -1,1 +1,77 @@
-int main() { return 0; }
+// quietstep: the command-line program. `quietstep run` with no options is the default
+// demo: a simulated Go1 stands up and trots at 1.0 m/s on flat ground for 20 s.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "quietstep/common/config_reader.h"
+#include "quietstep/control/controller_config.h"
+#include "quietstep/control/mpc_factory.h"
+#include "quietstep/sim/simulation_run.h"
+
+namespace {
+
+void printSummary(const quietstep::sim::RunSummary& s, const std::string& out_dir) {
+  std::printf("quietstep run: controller %s, %.1f s %s\n", s.controller.c_str(), s.duration_s,
+              s.commanded_speed_mps != 0.0 ? "walking" : "in place");
+  std::printf("  result            %s\n", s.fell ? ("FELL: " + s.failure_reason).c_str() : "did not fall");
+  std::printf("  forward speed     %.3f m/s (commanded %.2f)\n", s.mean_forward_speed_mps, s.commanded_speed_mps);
+  std::printf("  roll / pitch rate %.3f / %.3f rad/s RMS\n", s.rms_roll_rate_radps, s.rms_pitch_rate_radps);
+  std::printf("  max |roll|/|pitch| %.3f / %.3f rad\n", s.max_abs_roll_rad, s.max_abs_pitch_rad);
+  std::printf("  mean height       %.3f m\n", s.mean_height_m);
+  std::printf("  MPC               %.0f updates, solve %.2f ms mean, %.2f ms max\n", s.mpc_updates,
+              s.mpc_solve_time_mean_ms, s.mpc_solve_time_max_ms);
+  std::printf("  WBIC              %.3f ms mean per tick\n", s.wbc_time_mean_ms);
+  std::printf("  wall time         %.1f s\n", s.wall_time_s);
+  if (!out_dir.empty()) std::printf("  written           %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"quietstep — quiet, smooth locomotion control for guide-dog quadrupeds (Unitree Go1)"};
+  app.require_subcommand(1);
+
+  quietstep::sim::RunOptions options;
+  options.output_dir = "out/run";
+  bool stand = false, echo_config = false;
+  std::string controllers;
+  for (const auto& n : quietstep::control::mpcSolverNames()) controllers += (controllers.empty() ? "" : ", ") + n;
+
+  CLI::App* run = app.add_subcommand("run", "Simulate the Go1 in MuJoCo: stand up, then walk (lock-step)");
+  run->add_option("--controller", options.controller, "MPC strategy: " + controllers)->capture_default_str();
+  run->add_option("--speed", options.speed, "Forward speed command, m/s")->capture_default_str();
+  run->add_option("--lateral-speed", options.lateral_speed, "Lateral speed command, m/s")->capture_default_str();
+  run->add_option("--yaw-rate", options.yaw_rate, "Yaw-rate command, rad/s")->capture_default_str();
+  run->add_option("--duration", options.duration, "Seconds of walking after the start-up")->capture_default_str();
+  run->add_option("--scene", options.scene, "Scene name in models/go1/scenes, or an MJCF path")->capture_default_str();
+  run->add_option("--config", options.config_path, "Controller YAML overriding the embedded defaults");
+  run->add_option("--out", options.output_dir, "Output folder for log.csv and summary.json ('' = none)")
+      ->capture_default_str();
+  run->add_flag("--stand", stand, "Stand still instead of walking");
+  run->add_flag("--echo-config", echo_config, "Print the effective controller configuration and exit");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (echo_config) {
+      const auto config = options.config_path.empty() ? quietstep::control::ControllerConfig{}
+                                                      : quietstep::control::loadControllerConfig(options.config_path);
+      std::cout << quietstep::control::echo(config);
+      return 0;
+    }
+    options.walk = !stand;
+    const quietstep::sim::RunSummary summary = quietstep::sim::runSimulation(options);
+    printSummary(summary, options.output_dir);
+    return summary.fell ? 2 : 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "quietstep: error: %s\n", e.what());
+    return 1;
+  }
+}

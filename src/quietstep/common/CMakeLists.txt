@@ -2,6 +2,7 @@ add_library(qs_common
   so3.cpp
   config_reader.cpp
   paths.cpp
+  robot_io.cpp
 )
 target_include_directories(qs_common PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(qs_common PUBLIC Eigen3::Eigen yaml-cpp PRIVATE quietstep_warnings)

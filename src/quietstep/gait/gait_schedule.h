@@ -32,7 +32,8 @@ class GaitSchedule {
   // Trot: diagonal pairs (FR+RL, FL+RR) half a period apart; period = 2 * swing_time
   // when stance_time == swing_time (no double support, as in Cheetah's trot).
   static GaitSchedule trot(double swing_time, double stance_time);
-  // Four-beat walk (lateral sequence RL, FL, RR, FR): duty factor 0.75.
+  // Four-beat walk (lateral sequence RL, FL, RR, FR): duty factor 0.75, period 4 * swing_time,
+  // offsets (FR, FL, RR, RL) = (0, 0.5, 0.25, 0.75), so exactly one leg swings at a time.
   static GaitSchedule walk(double swing_time);
   static GaitSchedule stand();
 
@@ -42,7 +43,9 @@ class GaitSchedule {
   double swingTime() const { return (1.0 - params_.duty_factor) * params_.period; }
   bool isStanding() const { return params_.duty_factor >= 1.0; }
 
-  // Cycle phase in [0, 1) of a leg at time t (seconds since the gait started).
+  // Cycle phase in [0, 1) of a leg at time t (seconds since the gait started). Every query
+  // taking t accepts any finite t (negative t continues the schedule periodically backwards)
+  // and throws std::invalid_argument for a non-finite t.
   double cyclePhase(Leg leg, double t) const;
   bool inStance(Leg leg, double t) const;
   // Progress through the current stance (swing) in [0, 1); 0 when in the other phase.
@@ -54,7 +57,7 @@ class GaitSchedule {
 
   ContactFlags contacts(double t) const;
   // Contact flags for steps k = 0..horizon-1, sampled at the middle of each step,
-  // t + (k + 0.5) dt.
+  // t + (k + 0.5) dt. Throws std::invalid_argument unless horizon >= 0 and dt > 0.
   ContactTable contactTable(double t, int horizon, double dt) const;
 
  private:

@@ -24,10 +24,13 @@ struct VelocityCommand {
   double yaw_rate = 0.0;  // rad/s
 };
 
-// State of the reference at time t after `start` (start.position z is the height).
+// State of the reference at time t after `start` (start.position z is the height). Only the
+// pose of `start` is used (its velocity_world and yaw_rate are ignored: the command defines the
+// motion); yaw is yaw0 + yaw_rate * t, not wrapped. Throws std::invalid_argument for non-finite t.
 BodyReferencePoint integrateBodyReference(const BodyReferencePoint& start, const VelocityCommand& cmd, double t);
 
-// Points at t = k * dt for k = 1..steps (step k is the state at the end of MPC step k-1).
+// Points at t = k * dt for k = 1..steps (step k is the state at the end of MPC step k-1); element
+// k - 1 of the vector is point k. Throws std::invalid_argument unless dt > 0 and steps >= 0.
 std::vector<BodyReferencePoint> bodyReferenceTrajectory(const BodyReferencePoint& start, const VelocityCommand& cmd,
                                                         double dt, int steps);
 

@@ -38,10 +38,13 @@ struct FootholdInput {
 
 class FootholdPlanner {
  public:
-  // hip_xy_body: nominal foot position (x, y) under each hip in the body frame, per leg.
+  // nominal_foot_body: nominal foot position under each hip in the body frame, per leg (indexed
+  // with legIndex); only x and y are used. Throws std::invalid_argument on bad params or a
+  // non-finite nominal x, y.
   FootholdPlanner(const std::array<Vec3, kNumLegs>& nominal_foot_body, FootholdParams params);
 
-  // time_to_touchdown >= 0.
+  // World-frame foothold. Throws std::invalid_argument unless time_to_touchdown >= 0,
+  // in.com_height > 0 and in.stance_time >= 0 (all finite).
   Vec3 plan(Leg leg, const FootholdInput& in, double time_to_touchdown) const;
 
   const FootholdParams& params() const { return params_; }

@@ -1,1 +1,119 @@
-// placeholder: replaced by the implementation
+#include "quietstep/planning/swing_trajectory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace quietstep::planning {
+
+namespace {
+
+[[noreturn]] void throwInvalid(const std::string& what, const std::string& value, const std::string& rule) {
+  throw std::invalid_argument("SwingTrajectory: " + what + " = " + value + " is invalid (" + rule + ")");
+}
+
+std::string str(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+std::string str(const Vec3& v) { return "(" + str(v.x()) + ", " + str(v.y()) + ", " + str(v.z()) + ")"; }
+
+void requireFinite(const std::string& what, const Vec3& p) {
+  if (!p.allFinite()) throwInvalid(what, str(p), "must be finite");
+}
+
+void validate(double duration, const SwingParams& params) {
+  if (!std::isfinite(duration) || duration <= 0.0) {
+    throwInvalid("duration", str(duration), "must be finite and > 0");
+  }
+  if (!std::isfinite(params.apex_height) || params.apex_height <= 0.0) {
+    throwInvalid("apex_height", str(params.apex_height), "must be finite and > 0");
+  }
+  // The negated comparison also rejects NaN.
+  if (!(params.lift_fraction > 0.0 && params.lift_fraction < 1.0)) {
+    throwInvalid("lift_fraction", str(params.lift_fraction), "must be in (0, 1)");
+  }
+}
+
+// Quintic smoothstep and its derivatives in the normalised time u in [0, 1]; value, first and
+// second derivative are 0/0/0 at u = 0 and 1/0/0 at u = 1.
+struct Smoothstep {
+  double s, ds, dds;
+};
+
+Smoothstep smoothstep(double u) {
+  const double u2 = u * u;
+  const double u3 = u2 * u;
+  return {u3 * (10.0 - 15.0 * u + 6.0 * u2),  //
+          30.0 * u2 * (1.0 - 2.0 * u + u2),   //
+          60.0 * u * (1.0 - 3.0 * u + 2.0 * u2)};
+}
+
+enum class Order { Position, Velocity, Acceleration };
+
+// One smoothstep segment from a to b over a time span, evaluated at time t since the segment
+// start (t within [0, span]); the chain rule gives the 1/span and 1/span^2 factors.
+double segment(double a, double b, double t, double span, Order order) {
+  const Smoothstep s = smoothstep(std::clamp(t / span, 0.0, 1.0));
+  // (1 - s) a + s b rather than a + s (b - a), so both end points are reproduced exactly.
+  if (order == Order::Position) return (1.0 - s.s) * a + s.s * b;
+  const double delta = b - a;
+  if (order == Order::Velocity) return delta * s.ds / span;
+  return delta * s.dds / (span * span);
+}
+
+// The whole swing at time t (already clamped to [0, duration]).
+Vec3 evaluate(const Vec3& p0, const Vec3& p1, double duration, const SwingParams& params, double t,
+              Order order) {
+  Vec3 out;
+  out.x() = segment(p0.x(), p1.x(), t, duration, order);
+  out.y() = segment(p0.y(), p1.y(), t, duration, order);
+  const double apex_z = std::max(p0.z(), p1.z()) + params.apex_height;
+  const double t_apex = params.lift_fraction * duration;
+  out.z() = t < t_apex ? segment(p0.z(), apex_z, t, t_apex, order)
+                       : segment(apex_z, p1.z(), t - t_apex, duration - t_apex, order);
+  return out;
+}
+
+double clampTime(double t, double duration) {
+  if (std::isnan(t)) throwInvalid("t", str(t), "must not be NaN");
+  return std::clamp(t, 0.0, duration);
+}
+
+}  // namespace
+
+SwingTrajectory::SwingTrajectory(const Vec3& liftoff_world, const Vec3& touchdown_world, double duration,
+                                 SwingParams params)
+    : liftoff_(liftoff_world), touchdown_(touchdown_world), duration_(duration), params_(params) {
+  validate(duration_, params_);
+  requireFinite("liftoff_world", liftoff_);
+  requireFinite("touchdown_world", touchdown_);
+}
+
+// Only the end point moves, so a mid-swing re-plan shifts the remaining path (and the current
+// point by (new - old) * s(tau)); the caller decides how often to re-plan.
+void SwingTrajectory::setTouchdown(const Vec3& touchdown_world) {
+  requireFinite("touchdown_world", touchdown_world);
+  touchdown_ = touchdown_world;
+}
+
+// Clamping t is enough for the derivatives to vanish outside [0, duration]: the smoothstep's
+// first and second derivatives are zero at both ends.
+Vec3 SwingTrajectory::position(double t) const {
+  return evaluate(liftoff_, touchdown_, duration_, params_, clampTime(t, duration_), Order::Position);
+}
+
+Vec3 SwingTrajectory::velocity(double t) const {
+  return evaluate(liftoff_, touchdown_, duration_, params_, clampTime(t, duration_), Order::Velocity);
+}
+
+Vec3 SwingTrajectory::acceleration(double t) const {
+  return evaluate(liftoff_, touchdown_, duration_, params_, clampTime(t, duration_), Order::Acceleration);
+}
+
+}  // namespace quietstep::planning

@@ -1,6 +1,6 @@
-#include "quietstep/robot/robot_interface.h"
+#include "quietstep/common/robot_io.h"
 
-namespace quietstep::robot {
+namespace quietstep {
 
 LowCommand LowCommand::damping(double kd) {
   LowCommand c;
@@ -21,4 +21,4 @@ double motorTorque(const JointCommand& cmd, double q, double qd) {
   return tau;
 }
 
-}  // namespace quietstep::robot
+}  // namespace quietstep

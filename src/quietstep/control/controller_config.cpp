@@ -1,0 +1,170 @@
+#include "quietstep/control/controller_config.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "quietstep/common/config_reader.h"
+
+namespace quietstep::control {
+
+namespace {
+
+void readGains(ConfigReader r, JointGains& g) {
+  r.read("kp", g.kp, 0.0, 500.0);
+  r.read("kd", g.kd, 0.0, 50.0);
+  r.rejectUnknownKeys();
+}
+
+void readMpc(ConfigReader r, MpcConfig& m) {
+  r.read("horizon", m.horizon, 1, 100);
+  r.read("dt", m.dt, 0.002, 0.1);
+  r.read("friction_coefficient", m.friction_coefficient, 0.05, 2.0);
+  r.read("max_normal_force", m.max_normal_force, 10.0, 1000.0);
+  if (r.has("weights")) {
+    ConfigReader w = r.child("weights");
+    Vec3 ori = m.weights.segment<3>(0), pos = m.weights.segment<3>(3), ang = m.weights.segment<3>(6),
+         vel = m.weights.segment<3>(9);
+    w.read("orientation", ori, 0.0, 1e6);
+    w.read("position", pos, 0.0, 1e6);
+    w.read("angular_velocity", ang, 0.0, 1e6);
+    w.read("velocity", vel, 0.0, 1e6);
+    w.rejectUnknownKeys();
+    m.weights << ori, pos, ang, vel;
+  }
+  r.read("force_weight", m.force_weight, 1e-9, 1.0);
+  r.read("latency", m.latency, 0.0, 0.1);
+  r.rejectUnknownKeys();
+}
+
+void readWbic(ConfigReader r, WbicConfig& w) {
+  r.read("kp_body", w.kp_body, 0.0, 5000.0);
+  r.read("kd_body", w.kd_body, 0.0, 500.0);
+  r.read("kp_orientation", w.kp_orientation, 0.0, 5000.0);
+  r.read("kd_orientation", w.kd_orientation, 0.0, 500.0);
+  r.read("kp_foot", w.kp_foot, 0.0, 5000.0);
+  r.read("kd_foot", w.kd_foot, 0.0, 500.0);
+  r.read("floating_base_weight", w.floating_base_weight, 1e-6, 1e6);
+  r.read("reaction_force_weight", w.reaction_force_weight, 1e-6, 1e6);
+  r.read("friction_coefficient", w.friction_coefficient, 0.05, 2.0);
+  r.read("max_normal_force", w.max_normal_force, 10.0, 2000.0);
+  r.rejectUnknownKeys();
+}
+
+void readRoot(ConfigReader& r, ControllerConfig& c) {
+  r.read("control_dt", c.control_dt, 0.001, 0.01);
+  r.read("body_height", c.body_height, 0.15, 0.40);
+  r.read("min_stand_time", c.min_stand_time, 0.0, 10.0);
+  {
+    ConfigReader g = r.child("gait");
+    g.read("type", c.gait.type, {"trot", "walk", "stand"});
+    g.read("swing_time", c.gait.swing_time, 0.05, 1.0);
+    g.read("stance_time", c.gait.stance_time, 0.05, 2.0);
+    g.rejectUnknownKeys();
+  }
+  {
+    ConfigReader s = r.child("swing");
+    s.read("apex_height", c.swing.apex_height, 0.01, 0.25);
+    s.read("lift_fraction", c.swing.lift_fraction, 0.1, 0.9);
+    s.rejectUnknownKeys();
+  }
+  {
+    ConfigReader f = r.child("foothold");
+    f.read("capture_gain_scale", c.foothold.capture_gain_scale, 0.0, 3.0);
+    f.read("max_offset", c.foothold.max_offset, 0.01, 0.5);
+    f.read("lateral_offset", c.foothold.lateral_offset, -0.05, 0.1);
+    f.rejectUnknownKeys();
+  }
+  readMpc(r.child("mpc"), c.mpc);
+  readWbic(r.child("wbic"), c.wbic);
+  readGains(r.child("stance_gains"), c.stance_gains);
+  readGains(r.child("swing_gains"), c.swing_gains);
+  {
+    ConfigReader s = r.child("stand_up");
+    s.read("duration", c.stand_up.duration, 0.2, 10.0);
+    s.read("kp", c.stand_up.kp, 1.0, 500.0);
+    s.read("kd", c.stand_up.kd, 0.0, 50.0);
+    s.read("stand_pose", c.stand_up.stand_pose, -3.0, 3.0);
+    s.rejectUnknownKeys();
+  }
+  {
+    ConfigReader s = r.child("safety");
+    s.read("max_roll", c.safety.max_roll, 0.1, 1.5);
+    s.read("max_pitch", c.safety.max_pitch, 0.1, 1.5);
+    s.read("min_height", c.safety.min_height, 0.0, 0.3);
+    s.read("max_wbc_failures", c.safety.max_wbc_failures, 0, 100);
+    s.read("damping_kd", c.safety.damping_kd, 0.1, 20.0);
+    s.rejectUnknownKeys();
+  }
+  {
+    ConfigReader l = r.child("command_limits");
+    l.read("max_vx", c.command_limits.max_vx, 0.0, 4.0);
+    l.read("max_vy", c.command_limits.max_vy, 0.0, 2.0);
+    l.read("max_yaw_rate", c.command_limits.max_yaw_rate, 0.0, 6.0);
+    l.read("max_accel", c.command_limits.max_accel, 0.05, 10.0);
+    l.read("max_yaw_accel", c.command_limits.max_yaw_accel, 0.05, 20.0);
+    l.rejectUnknownKeys();
+  }
+  r.rejectUnknownKeys();
+}
+
+ControllerConfig fromNode(const YAML::Node& node) {
+  ControllerConfig c;
+  ConfigReader r(node, "");
+  readRoot(r, c);
+  validate(c);
+  return c;
+}
+
+}  // namespace
+
+void validate(const ControllerConfig& c) {
+  if (c.mpc.dt < c.control_dt) throw ConfigError("config: mpc.dt must not be shorter than control_dt");
+  if (c.mpc.horizon * c.mpc.dt < c.gait.swing_time)
+    throw ConfigError("config: the MPC horizon (mpc.horizon * mpc.dt) must cover at least one swing (gait.swing_time)");
+  if (c.stand_up.stand_pose[2] > -0.888 || c.stand_up.stand_pose[2] < -2.721)
+    throw ConfigError("config: stand_up.stand_pose calf angle must be within the joint limits [-2.721, -0.888]");
+}
+
+ControllerConfig loadControllerConfig(const std::string& yaml_path) { return fromNode(loadYamlFile(yaml_path)); }
+
+ControllerConfig controllerConfigFromYaml(const std::string& yaml_text) {
+  try {
+    return fromNode(YAML::Load(yaml_text));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(std::string("config: invalid YAML: ") + e.what());
+  }
+}
+
+std::string echo(const ControllerConfig& c) {
+  std::ostringstream s;
+  const Eigen::IOFormat row(Eigen::StreamPrecision, Eigen::DontAlignCols, ", ", ", ", "", "", "[", "]");
+  s << "control_dt: " << c.control_dt << "\nbody_height: " << c.body_height << "\nmin_stand_time: " << c.min_stand_time
+    << "\ngait: {type: " << c.gait.type << ", swing_time: " << c.gait.swing_time
+    << ", stance_time: " << c.gait.stance_time << "}\nswing: {apex_height: " << c.swing.apex_height
+    << ", lift_fraction: " << c.swing.lift_fraction << "}\nfoothold: {capture_gain_scale: "
+    << c.foothold.capture_gain_scale << ", max_offset: " << c.foothold.max_offset
+    << ", lateral_offset: " << c.foothold.lateral_offset << "}\nmpc: {horizon: " << c.mpc.horizon
+    << ", dt: " << c.mpc.dt << ", friction_coefficient: " << c.mpc.friction_coefficient
+    << ", max_normal_force: " << c.mpc.max_normal_force << ", weights: " << c.mpc.weights.transpose().format(row)
+    << ", force_weight: " << c.mpc.force_weight << ", latency: " << c.mpc.latency << "}\n";
+  s << "wbic: {kp_body: " << c.wbic.kp_body.transpose().format(row) << ", kd_body: "
+    << c.wbic.kd_body.transpose().format(row) << ", kp_orientation: " << c.wbic.kp_orientation.transpose().format(row)
+    << ", kd_orientation: " << c.wbic.kd_orientation.transpose().format(row)
+    << ", kp_foot: " << c.wbic.kp_foot.transpose().format(row) << ", kd_foot: "
+    << c.wbic.kd_foot.transpose().format(row) << ", floating_base_weight: " << c.wbic.floating_base_weight
+    << ", reaction_force_weight: " << c.wbic.reaction_force_weight << "}\n";
+  s << "stance_gains: {kp: " << c.stance_gains.kp.transpose().format(row)
+    << ", kd: " << c.stance_gains.kd.transpose().format(row) << "}\nswing_gains: {kp: "
+    << c.swing_gains.kp.transpose().format(row) << ", kd: " << c.swing_gains.kd.transpose().format(row) << "}\n";
+  s << "stand_up: {duration: " << c.stand_up.duration << ", kp: " << c.stand_up.kp << ", kd: " << c.stand_up.kd
+    << ", stand_pose: " << c.stand_up.stand_pose.transpose().format(row) << "}\n";
+  s << "safety: {max_roll: " << c.safety.max_roll << ", max_pitch: " << c.safety.max_pitch
+    << ", min_height: " << c.safety.min_height << ", max_wbc_failures: " << c.safety.max_wbc_failures
+    << ", damping_kd: " << c.safety.damping_kd << "}\n";
+  s << "command_limits: {max_vx: " << c.command_limits.max_vx << ", max_vy: " << c.command_limits.max_vy
+    << ", max_yaw_rate: " << c.command_limits.max_yaw_rate << ", max_accel: " << c.command_limits.max_accel
+    << ", max_yaw_accel: " << c.command_limits.max_yaw_accel << "}\n";
+  return s.str();
+}
+
+}  // namespace quietstep::control

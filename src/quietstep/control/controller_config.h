@@ -1,0 +1,97 @@
+#pragma once
+// Every tuning number of the locomotion controller, with the defaults embedded
+// here (the convex-MPC baseline on flat ground). `config/cmpc.yaml` lists the same
+// values; a YAML file may override any subset. Loading validates ranges and rejects
+// unknown keys; echo() prints the effective configuration.
+#include <string>
+
+#include "quietstep/behavior/velocity_command.h"
+#include "quietstep/common/types.h"
+
+namespace quietstep::control {
+
+struct GaitConfig {
+  std::string type = "trot";  // trot | walk | stand
+  double swing_time = 0.25;   // s
+  double stance_time = 0.25;  // s (trot)
+};
+
+struct SwingConfig {
+  double apex_height = 0.08;   // m
+  double lift_fraction = 0.35; // share of swing time rising (paper: 35 % up, 65 % down)
+};
+
+struct FootholdConfig {
+  double capture_gain_scale = 1.0;  // times sqrt(h/g)
+  double max_offset = 0.25;         // m
+  double lateral_offset = 0.0;      // m, extra outward offset of the nominal foothold
+};
+
+struct MpcConfig {
+  int horizon = 20;
+  double dt = 0.025;  // s
+  double friction_coefficient = 0.4;
+  double max_normal_force = 150.0;  // N
+  // roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz
+  Eigen::Matrix<double, 12, 1> weights =
+      (Eigen::Matrix<double, 12, 1>() << 0.25, 0.25, 10, 2, 2, 50, 0, 0, 0.3, 0.2, 0.2, 0.1).finished();
+  double force_weight = 4e-5;
+  double latency = 0.0;  // s, lock-step latency model
+};
+
+struct WbicConfig {
+  Vec3 kp_body = Vec3(100, 100, 100), kd_body = Vec3(10, 10, 10);
+  Vec3 kp_orientation = Vec3(100, 100, 100), kd_orientation = Vec3(10, 10, 10);
+  Vec3 kp_foot = Vec3(500, 500, 500), kd_foot = Vec3(10, 10, 10);
+  double floating_base_weight = 0.1;
+  double reaction_force_weight = 1.0;
+  double friction_coefficient = 0.4;
+  double max_normal_force = 300.0;
+};
+
+struct JointGains {
+  Vec3 kp = Vec3(10, 10, 10);  // hip, thigh, calf
+  Vec3 kd = Vec3(1, 1, 1);
+};
+
+struct StandUpConfig {
+  double duration = 1.5;  // s
+  double kp = 60.0;
+  double kd = 3.0;
+  Vec3 stand_pose = Vec3(0.0, 0.8, -1.6);  // hip, thigh, calf (rad) at the end of stand-up
+};
+
+struct SafetyConfig {
+  double max_roll = 0.7;    // rad
+  double max_pitch = 0.7;   // rad
+  double min_height = 0.12; // m, trunk origin above the ground
+  int max_wbc_failures = 5; // consecutive ticks holding the last command before damping
+  double damping_kd = 2.0;  // joint damping of the safe mode
+};
+
+struct ControllerConfig {
+  double control_dt = 0.002;  // s (500 Hz)
+  double body_height = 0.30;  // m, trunk origin above the ground when walking
+  GaitConfig gait;
+  SwingConfig swing;
+  FootholdConfig foothold;
+  MpcConfig mpc;
+  WbicConfig wbic;
+  JointGains stance_gains;
+  JointGains swing_gains;
+  StandUpConfig stand_up;
+  SafetyConfig safety;
+  behavior::VelocityLimits command_limits;
+  double min_stand_time = 0.5;  // s in stand before walking
+};
+
+// Loads overrides from a YAML file onto the defaults; throws ConfigError naming the key.
+ControllerConfig loadControllerConfig(const std::string& yaml_path);
+// Applies the YAML text (for tests and embedded profiles).
+ControllerConfig controllerConfigFromYaml(const std::string& yaml_text);
+// Cross-field checks (e.g. swing time a multiple of the control period); throws ConfigError.
+void validate(const ControllerConfig& config);
+// Human-readable dump of every value.
+std::string echo(const ControllerConfig& config);
+
+}  // namespace quietstep::control

@@ -1,0 +1,69 @@
+#pragma once
+// Per-leg stance/swing bookkeeping over time: follows the gait schedule, latches
+// the lift-off point, re-plans the touchdown every tick and evaluates the swing
+// trajectory; predicts the feet over the MPC horizon (current feet for legs that
+// stay in stance, planned footholds for legs that touch down later).
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "quietstep/gait/gait_schedule.h"
+#include "quietstep/planning/body_reference.h"
+#include "quietstep/planning/foothold_planner.h"
+#include "quietstep/planning/swing_trajectory.h"
+
+namespace quietstep::control {
+
+struct LegTarget {
+  bool stance = true;
+  double stance_progress = 0.0;
+  double swing_progress = 0.0;
+  Vec3 position_world = Vec3::Zero();  // swing: trajectory; stance: where the foot is
+  Vec3 velocity_world = Vec3::Zero();
+  Vec3 acceleration_world = Vec3::Zero();
+  Vec3 touchdown_world = Vec3::Zero();  // planned touchdown (swing) or stance foothold
+};
+
+// What the foothold planner needs about the body, refreshed every tick.
+struct BodyMotion {
+  Vec3 position_world = Vec3::Zero();
+  double yaw = 0.0;
+  Vec3 velocity_world = Vec3::Zero();
+  planning::VelocityCommand command;
+  double com_height = 0.3;
+  double foot_center_height = 0.02;  // ground + foot radius
+};
+
+class FootstepPlanner {
+ public:
+  FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing, planning::FootholdPlanner footholds);
+
+  // Starts the gait clock at `t` with the feet where they are (all treated as in stance).
+  void reset(double t, const std::array<Vec3, kNumLegs>& feet_world);
+  void setGait(gait::GaitSchedule gait, double t, const std::array<Vec3, kNumLegs>& feet_world);
+  // Advances to time t with the measured feet and the body motion.
+  void update(double t, const std::array<Vec3, kNumLegs>& feet_world, const BodyMotion& body);
+
+  const LegTarget& target(Leg leg) const { return targets_[legIndex(leg)]; }
+  gait::ContactFlags stance() const;
+  const gait::GaitSchedule& gait() const { return gait_; }
+  double gaitTime(double t) const { return t - gait_start_; }
+
+  // Contact table and foot positions for steps k = 0..N-1 of dt from time t.
+  void predictHorizon(double t, int horizon, double dt, const BodyMotion& body, gait::ContactTable& contacts,
+                      std::vector<std::array<Vec3, kNumLegs>>& feet) const;
+
+ private:
+  planning::FootholdInput footholdInput(const BodyMotion& body) const;
+
+  gait::GaitSchedule gait_;
+  planning::SwingParams swing_params_;
+  planning::FootholdPlanner footholds_;
+  double gait_start_ = 0.0;
+  std::array<LegTarget, kNumLegs> targets_;
+  std::array<std::optional<planning::SwingTrajectory>, kNumLegs> swings_;
+  std::array<Vec3, kNumLegs> stance_foot_world_;
+  std::array<double, kNumLegs> liftoff_time_{};
+};
+
+}  // namespace quietstep::control

@@ -1,0 +1,105 @@
+#pragma once
+// The locomotion controller: one 2 ms tick from a sensor sample to joint commands.
+//
+//   estimate -> safety check -> behaviour FSM -> (stand-up | locomotion | damping)
+//   locomotion: footsteps (gait, footholds, swing) -> MPC (via the runner)
+//               -> WBIC + kinematic WBC -> Unitree joint commands
+#include <memory>
+#include <string>
+
+#include "quietstep/behavior/behavior_fsm.h"
+#include "quietstep/behavior/velocity_command.h"
+#include "quietstep/common/robot_io.h"
+#include "quietstep/control/controller_config.h"
+#include "quietstep/control/footstep_planner.h"
+#include "quietstep/control/safety_monitor.h"
+#include "quietstep/control/stand_up.h"
+#include "quietstep/estimation/state_estimator.h"
+#include "quietstep/mpc/mpc_runner.h"
+#include "quietstep/wbc/wbic.h"
+
+namespace quietstep::model {
+class RobotModel;
+}
+
+namespace quietstep::control {
+
+// What happened in the last tick, for logs, metrics and tests.
+struct TickInfo {
+  double time = 0.0;
+  behavior::Mode mode = behavior::Mode::kPassive;
+  gait::ContactFlags planned_stance{};
+  planning::VelocityCommand command;       // rate-limited command in force
+  Vec12 mpc_forces_world = Vec12::Zero();  // MPC plan at this tick
+  Vec12 wbc_forces_world = Vec12::Zero();  // after the WBIC relaxation
+  Vec12 tau_ff = Vec12::Zero();
+  std::array<Vec3, kNumLegs> foot_target_world{};
+  bool mpc_updated = false;
+  double mpc_solve_time_s = 0.0;
+  int mpc_qp_iterations = 0;
+  double wbc_time_s = 0.0;
+  bool wbc_ok = true;
+  SafetyFault fault = SafetyFault::kNone;
+};
+
+class LocomotionController {
+ public:
+  LocomotionController(ControllerConfig config, std::shared_ptr<model::RobotModel> model,
+                       std::unique_ptr<estimation::StateEstimator> estimator,
+                       std::unique_ptr<mpc::MpcSolver> mpc_solver);
+  ~LocomotionController();
+
+  // One control tick.
+  LowCommand tick(const SensorData& sensors);
+
+  // Operator interface.
+  void setVelocityTarget(const planning::VelocityCommand& target) { velocity_target_ = target; }
+  void requestStart() { start_requested_ = true; }
+  void requestWalk(bool walk) { walk_requested_ = walk; }
+  void eStop() { estop_ = true; }
+
+  behavior::Mode mode() const { return fsm_.mode(); }
+  const TickInfo& info() const { return info_; }
+  const RobotState& estimatedState() const { return estimator_->state(); }
+  const SafetyMonitor& safety() const { return safety_; }
+  const mpc::MpcRunner& mpcRunner() const { return *mpc_runner_; }
+  const ControllerConfig& config() const { return config_; }
+
+ private:
+  void onModeEntered(double t, const RobotState& state);
+  LowCommand locomotionTick(double t, const RobotState& state);
+  BodyMotion bodyMotion(const RobotState& state) const;
+  void updateDesiredBody(const RobotState& state);
+  void updateMpc(double t, const RobotState& state, const BodyMotion& body);
+  LowCommand wholeBodyCommand(const RobotState& state, const Vec12& forces_mpc);
+  std::array<Vec3, kNumLegs> feetWorld() const;
+  double heightAboveFeet(const RobotState& state) const;
+
+  ControllerConfig config_;
+  std::shared_ptr<model::RobotModel> model_;
+  std::unique_ptr<estimation::StateEstimator> estimator_;
+  std::unique_ptr<mpc::MpcRunner> mpc_runner_;
+  behavior::BehaviorFsm fsm_;
+  behavior::VelocityCommandFilter command_filter_;
+  SafetyMonitor safety_;
+  StandUp stand_up_;
+  std::unique_ptr<FootstepPlanner> footsteps_;
+  wbc::Wbic wbic_;
+
+  // Single-rigid-body parameters, from the model at the stand pose.
+  double mass_ = 0.0;
+  Mat3 inertia_body_ = Mat3::Identity();
+  Vec3 com_offset_body_ = Vec3::Zero();
+
+  // Desired body pose, integrated from the command and kept near the measured one.
+  Vec3 desired_position_world_ = Vec3::Zero();
+  double desired_yaw_ = 0.0;
+  double ground_height_ = 0.0;
+
+  planning::VelocityCommand velocity_target_;
+  bool start_requested_ = false, walk_requested_ = false, estop_ = false;
+  LowCommand last_command_;
+  TickInfo info_;
+};
+
+}  // namespace quietstep::control

@@ -1,0 +1,25 @@
+#pragma once
+// Builds the MPC problem of one update from the state, the desired body motion and
+// the footstep plan. The MPC works on the COM; the controller on the trunk origin:
+// the COM offset (trunk frame) converts between the two.
+#include "quietstep/control/footstep_planner.h"
+#include "quietstep/mpc/mpc_problem.h"
+
+namespace quietstep::control {
+
+struct MpcProblemInputs {
+  double time = 0.0;
+  int horizon = 20;
+  double dt = 0.025;
+  RobotState state;                            // estimated
+  Vec3 com_world = Vec3::Zero();               // from the whole-body model
+  Vec3 desired_position_world = Vec3::Zero();  // trunk origin reference at `time`
+  double desired_yaw = 0.0;
+  planning::VelocityCommand command;
+  double foot_radius = 0.02;
+  mpc::SrbParams params;
+};
+
+mpc::MpcProblem buildMpcProblem(const MpcProblemInputs& in, const FootstepPlanner& footsteps, const BodyMotion& body);
+
+}  // namespace quietstep::control

@@ -1,0 +1,37 @@
+#pragma once
+// Watches the estimated state and the solvers; once tripped it stays tripped and
+// the controller switches to damping. Every trip has a cause for the log.
+#include <string>
+#include <string_view>
+
+#include "quietstep/common/types.h"
+#include "quietstep/control/controller_config.h"
+
+namespace quietstep::control {
+
+enum class SafetyFault { kNone, kNonFiniteState, kRollLimit, kPitchLimit, kLowHeight, kWbcFailure, kMpcFailure };
+std::string_view toString(SafetyFault fault);
+
+class SafetyMonitor {
+ public:
+  explicit SafetyMonitor(SafetyConfig config);
+  // Checks the state; `height` is the trunk origin above the lowest foot contact
+  // point, `check_posture` false while lying down or standing up.
+  SafetyFault checkState(const RobotState& state, double height, bool check_posture);
+  // Counts consecutive whole-body-controller failures; trips past the limit.
+  SafetyFault reportWbc(bool ok);
+  SafetyFault reportMpcUnavailable();
+
+  bool tripped() const { return fault_ != SafetyFault::kNone; }
+  SafetyFault fault() const { return fault_; }
+  const std::string& detail() const { return detail_; }
+
+ private:
+  SafetyFault trip(SafetyFault fault, std::string detail);
+  SafetyConfig config_;
+  SafetyFault fault_ = SafetyFault::kNone;
+  std::string detail_;
+  int wbc_failures_ = 0;
+};
+
+}  // namespace quietstep::control

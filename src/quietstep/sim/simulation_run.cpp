@@ -1,0 +1,133 @@
+#include "quietstep/sim/simulation_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include "quietstep/common/paths.h"
+#include "quietstep/common/so3.h"
+#include "quietstep/control/mpc_factory.h"
+#include "quietstep/model/robot_model.h"
+#include "quietstep/sim/csv_log.h"
+#include "quietstep/sim/run_metrics.h"
+
+namespace quietstep::sim {
+
+namespace {
+
+constexpr double kFallHeight = 0.15;   // m, trunk origin: lying on the ground
+constexpr double kFallTilt = 1.0;      // rad of roll or pitch
+constexpr double kSteadyMargin = 1.0;  // s after the command ramp before speeds count
+
+// Why the robot is considered fallen, or "" if it is not.
+std::string fallReason(const robot::GroundTruth& truth, behavior::Mode mode) {
+  const Vec3 rpy = so3::rollPitchYaw(truth.state.rotation());
+  if (truth.state.position_world.z() < kFallHeight) return "trunk below 0.15 m";
+  if (std::abs(rpy.x()) > kFallTilt) return "roll beyond 1 rad";
+  if (std::abs(rpy.y()) > kFallTilt) return "pitch beyond 1 rad";
+  if (mode == behavior::Mode::kDamping) return "controller entered damping";
+  return "";
+}
+
+control::ControllerConfig loadConfig(const RunOptions& o) {
+  return o.config_path.empty() ? control::ControllerConfig{}
+                               : control::loadControllerConfig(projectPath(o.config_path));
+}
+
+void validateOptions(const RunOptions& o) {
+  if (!(o.duration > 0.0 && o.duration <= 3600.0)) throw std::runtime_error("run: --duration must be in (0, 3600] s");
+  if (!std::isfinite(o.speed) || std::abs(o.speed) > 3.0) throw std::runtime_error("run: --speed must be in [-3, 3] m/s");
+  if (!std::isfinite(o.lateral_speed) || std::abs(o.lateral_speed) > 1.0)
+    throw std::runtime_error("run: --lateral-speed must be in [-1, 1] m/s");
+  if (!std::isfinite(o.yaw_rate) || std::abs(o.yaw_rate) > 5.0)
+    throw std::runtime_error("run: --yaw-rate must be in [-5, 5] rad/s");
+}
+
+}  // namespace
+
+std::string scenePath(const std::string& scene) {
+  const bool is_path = scene.find('/') != std::string::npos ||
+                       (scene.size() > 4 && scene.substr(scene.size() - 4) == ".xml");
+  const std::string path = is_path ? scene : projectPath("models/go1/scenes/" + scene + ".xml");
+  if (!std::filesystem::exists(path)) throw std::runtime_error("run: scene '" + scene + "' not found (" + path + ")");
+  return path;
+}
+
+RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
+  validateOptions(o);
+  const auto wall_start = std::chrono::steady_clock::now();
+  const control::ControllerConfig config = loadConfig(o);
+
+  robot::MujocoRobotConfig sim_config;
+  sim_config.scene_path = scenePath(o.scene);
+  sim_config.physics_dt = o.physics_dt;
+  robot::MujocoRobot robot(sim_config);
+  for (const auto& push : o.pushes) robot.addExternalForce(push);
+
+  const std::string model_path = projectPath(o.robot_model.empty() ? "models/go1/go1.xml" : o.robot_model);
+  auto model = std::make_shared<model::RobotModel>(model_path);
+  auto estimator = std::make_unique<estimation::GroundTruthEstimator>([&robot] { return robot.groundTruth().state; });
+  control::LocomotionController controller(config, model, std::move(estimator),
+                                           control::makeMpcSolver(o.controller, config));
+
+  RunTimeline timeline;
+  timeline.walk_start = timeline.start_request + config.stand_up.duration + config.min_stand_time + 0.3;
+  timeline.end = timeline.walk_start + o.duration;
+  const planning::VelocityCommand command{o.speed, o.lateral_speed, o.yaw_rate};
+  const double ramp = std::max(std::abs(o.speed), std::abs(o.lateral_speed)) / config.command_limits.max_accel;
+  RunMetrics metrics(o.walk ? ramp + kSteadyMargin : 0.0, config.body_height);
+
+  std::optional<CsvLog> log;
+  if (!o.output_dir.empty()) {
+    std::filesystem::create_directories(o.output_dir);
+    log.emplace(o.output_dir + "/log.csv");
+  }
+
+  RunSummary summary;
+  summary.controller = o.controller;
+  summary.commanded_speed_mps = o.walk ? o.speed : 0.0;
+  const double dt = config.control_dt;
+  const long ticks = std::lround(timeline.end / dt);
+  for (long k = 0; k < ticks; ++k) {
+    const SensorData sensors = robot.read();
+    const double t = sensors.time;
+    if (t >= timeline.start_request) controller.requestStart();
+    if (o.walk && t >= timeline.walk_start) {
+      controller.requestWalk(true);
+      controller.setVelocityTarget(command);
+    }
+    const LowCommand cmd = controller.tick(sensors);
+    robot.write(cmd);
+    robot.step(dt);
+
+    const robot::GroundTruth truth = robot.groundTruth();
+    const TickSample sample{t, t - timeline.walk_start, &truth, &sensors, &controller.info(), &cmd};
+    metrics.add(sample);
+    if (log) log->write(sample);
+    if (observer) observer(sample);
+    if (t >= timeline.walk_start) {
+      const std::string reason = fallReason(truth, controller.mode());
+      if (!reason.empty()) {
+        summary.fell = true;
+        summary.failure_reason = reason;
+        summary.failure_time_s = t - timeline.walk_start;
+        if (controller.safety().tripped()) summary.failure_reason += " (" + controller.safety().detail() + ")";
+        break;
+      }
+    }
+  }
+  metrics.finish(summary);
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (!o.output_dir.empty()) {
+    std::ofstream json(o.output_dir + "/summary.json");
+    if (!json) throw std::runtime_error("run: cannot write " + o.output_dir + "/summary.json");
+    json << summary.toJson();
+  }
+  return summary;
+}
+
+}  // namespace quietstep::sim

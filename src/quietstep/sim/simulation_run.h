@@ -1,0 +1,46 @@
+#pragma once
+// One closed-loop run in MuJoCo, lock-step and deterministic: the robot lies down,
+// stands up, settles, then walks (or stands) with the commanded velocity for the
+// given duration. Writes an optional CSV time series and summary.json.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "quietstep/robot/mujoco_robot.h"
+#include "quietstep/sim/run_summary.h"
+
+namespace quietstep::sim {
+
+struct RunOptions {
+  std::string controller = "cmpc";
+  std::string scene = "flat";        // name in models/go1/scenes, or a path to an MJCF file
+  std::string config_path;           // controller YAML overrides ("" = embedded defaults)
+  std::string robot_model;           // controller's model ("" = models/go1/go1.xml)
+  bool walk = true;                  // false: stand still for `duration`
+  double speed = 1.0;                // m/s forward command
+  double lateral_speed = 0.0;        // m/s
+  double yaw_rate = 0.0;             // rad/s
+  double duration = 20.0;            // s of walking (or standing) after the start-up
+  double physics_dt = 0.001;         // s
+  std::vector<robot::ExternalForce> pushes;
+  std::string output_dir;            // "" = write nothing
+};
+
+// Phase boundaries of the start-up sequence (seconds of simulation time).
+struct RunTimeline {
+  double start_request = 0.2;  // passive -> stand up
+  double walk_start = 0.0;     // stand -> walk (or the start of the stand window)
+  double end = 0.0;
+};
+
+// Called every control tick (for tests that need more than the summary).
+struct TickSample;
+using TickObserver = std::function<void(const TickSample&)>;
+
+// Throws std::runtime_error (or ConfigError) with one clear line on bad options or files.
+RunSummary runSimulation(const RunOptions& options, const TickObserver& observer = {});
+
+// Resolves a scene name to its MJCF path; throws when the file does not exist.
+std::string scenePath(const std::string& scene);
+
+}  // namespace quietstep::sim

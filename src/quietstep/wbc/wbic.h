@@ -1,0 +1,74 @@
+#pragma once
+// Whole-body impulse control (Kim et al. 2019, shared/reference/algorithms.md §5).
+//
+// 1. Task-priority cascade on accelerations with dynamically consistent null-space
+//    projections: the stance-foot contact constraint first, then the tasks in order.
+// 2. A small QP relaxing the floating-base acceleration (δ_fb) and the reaction
+//    forces (δ_f) so that the six floating-base equations of motion hold with forces
+//    f = f_mpc + δ_f inside the friction pyramid.
+// 3. Joint torques from the actuated rows of M q̈ + b - J_c^T f.
+#include <vector>
+
+#include "quietstep/common/legs.h"
+#include "quietstep/common/types.h"
+#include "quietstep/qp/dense_qp.h"
+#include "quietstep/wbc/wbc_task.h"
+
+namespace quietstep::model {
+class RobotModel;
+}
+
+namespace quietstep::wbc {
+
+struct WbicParams {
+  double floating_base_weight = 0.1;  // Q1 on δ_fb
+  double reaction_force_weight = 1.0;  // Q2 on δ_f
+  double friction_coefficient = 0.4;
+  double max_normal_force = 300.0;     // N
+  double pinv_tolerance = 1e-6;        // singular values below this (relative) are dropped
+};
+
+struct WbicResult {
+  qp::QpStatus status = qp::QpStatus::kInvalidProblem;
+  Vec18 qdd = Vec18::Zero();           // generalised acceleration after the relaxation
+  Vec12 tau = Vec12::Zero();           // joint torques
+  Vec12 forces_world = Vec12::Zero();  // reaction forces (zero for swing feet)
+  Vec18 qdd_tasks = Vec18::Zero();     // acceleration from the task cascade alone
+};
+
+// Stance foot contact constraint: stacked foot Jacobians and biases of the stance legs.
+struct ContactSet {
+  std::array<bool, kNumLegs> stance{};
+  int count() const;
+};
+
+class Wbic {
+ public:
+  explicit Wbic(WbicParams params = {});
+  // `model` must be updated at the current state; `tasks` in priority order;
+  // `forces_mpc_world` is the MPC's reaction-force plan (world frame, 12).
+  WbicResult solve(const model::RobotModel& model, const ContactSet& contacts, const std::vector<WbcTask>& tasks,
+                   const Vec12& forces_mpc_world);
+
+  const WbicParams& params() const { return params_; }
+
+ private:
+  void cascade(const model::RobotModel& model, const ContactSet& contacts, const std::vector<WbcTask>& tasks,
+               Vec18& qdd) const;
+  void buildRelaxationQp(const model::RobotModel& model, const ContactSet& contacts, const Vec18& qdd,
+                         const Vec12& forces_mpc_world);
+
+  WbicParams params_;
+  qp::GoldfarbIdnaniSolver solver_;
+  qp::DenseQp qp_;
+  qp::QpSolution qp_solution_;
+};
+
+// Stacked contact Jacobian (3 n_c x 18) and bias (3 n_c) of the stance feet.
+void contactJacobian(const model::RobotModel& model, const ContactSet& contacts, MatX& Jc, VecX& jdot_qdot);
+// Dynamically consistent inverse J̄ = A^{-1} J^T (J A^{-1} J^T)^+.
+MatX dynamicallyConsistentInverse(const MatX& J, const MatX& A_inv, double tolerance);
+// Moore–Penrose pseudo-inverse by SVD, singular values below tolerance * max dropped.
+MatX pseudoInverse(const MatX& M, double tolerance);
+
+}  // namespace quietstep::wbc
