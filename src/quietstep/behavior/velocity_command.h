@@ -9,7 +9,7 @@ struct VelocityLimits {
   double max_vx = 2.0;          // m/s, |forward|
   double max_vy = 0.6;          // m/s, |lateral|
   double max_yaw_rate = 3.0;    // rad/s
-  double max_accel = 1.0;       // m/s^2 on vx and vy
+  double max_accel = 0.5;       // m/s^2 on vx and vy (gentle: the handler feels it)
   double max_yaw_accel = 3.0;   // rad/s^2
 };
 

@@ -78,7 +78,8 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
   timeline.walk_start = timeline.start_request + config.stand_up.duration + config.min_stand_time + 0.3;
   timeline.end = timeline.walk_start + o.duration;
   const planning::VelocityCommand command{o.speed, o.lateral_speed, o.yaw_rate};
-  const double ramp = std::max(std::abs(o.speed), std::abs(o.lateral_speed)) / config.command_limits.max_accel;
+  const double ramp = std::max(std::max(std::abs(o.speed), std::abs(o.lateral_speed)) / config.command_limits.max_accel,
+                               std::abs(o.yaw_rate) / config.command_limits.max_yaw_accel);
   RunMetrics metrics(o.walk ? ramp + kSteadyMargin : 0.0, config.body_height);
 
   std::optional<CsvLog> log;

@@ -1,0 +1,125 @@
+// Closed-loop tests: the whole controller (convex MPC + WBIC on ground truth) in
+// MuJoCo, lock-step and deterministic. Each asserts physical outcomes. Gait: trot
+// with 0.25 s swing (the embedded defaults).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "quietstep/sim/simulation_run.h"
+#include "quietstep/sim/tick_sample.h"
+
+namespace quietstep::sim {
+namespace {
+
+RunOptions walking(double speed, double yaw_rate, double duration) {
+  RunOptions o;
+  o.controller = "cmpc";
+  o.speed = speed;
+  o.yaw_rate = yaw_rate;
+  o.duration = duration;
+  o.output_dir = "";
+  return o;
+}
+
+TEST(ClosedLoop, StandsFiveSeconds) {
+  RunOptions o = walking(0.0, 0.0, 5.0);
+  o.walk = false;
+  const RunSummary s = runSimulation(o);
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_NEAR(s.duration_s, 5.0, 0.01);
+  EXPECT_LT(s.max_height_error_m, 0.01);   // height error < 1 cm
+  EXPECT_LT(s.horizontal_drift_m, 0.02);   // drift < 2 cm
+  EXPECT_LT(s.max_abs_roll_rad, 0.02);
+  EXPECT_LT(s.max_abs_pitch_rad, 0.02);
+}
+
+TEST(ClosedLoop, TrotsInPlaceTenSeconds) {
+  const RunSummary s = runSimulation(walking(0.0, 0.0, 10.0));
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_NEAR(s.duration_s, 10.0, 0.01);
+  EXPECT_LT(s.horizontal_drift_m, 0.10);
+  EXPECT_LT(std::abs(s.mean_forward_speed_mps), 0.05);
+  EXPECT_LT(s.max_abs_roll_rad, 0.1);
+  EXPECT_LT(s.max_abs_pitch_rad, 0.1);
+}
+
+class WalksForward : public ::testing::TestWithParam<double> {};
+
+TEST_P(WalksForward, TracksSpeedWithinTenPercent) {
+  const double speed = GetParam();
+  const RunSummary s = runSimulation(walking(speed, 0.0, 10.0));
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_NEAR(s.duration_s, 10.0, 0.01);
+  EXPECT_NEAR(s.mean_forward_speed_mps, speed, 0.1 * speed);
+  EXPECT_LT(std::abs(s.mean_lateral_speed_mps), 0.05);
+  EXPECT_LT(s.max_abs_roll_rad, 0.1);
+  EXPECT_LT(s.max_abs_pitch_rad, 0.1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Speeds, WalksForward, ::testing::Values(0.5, 1.0));
+
+TEST(ClosedLoop, TurnsAtOneRadianPerSecond) {
+  const RunSummary s = runSimulation(walking(0.0, 1.0, 10.0));
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_NEAR(s.mean_yaw_rate_radps, 1.0, 0.1);
+  EXPECT_LT(s.max_abs_roll_rad, 0.1);
+  EXPECT_LT(s.max_abs_pitch_rad, 0.1);
+}
+
+TEST(ClosedLoop, TurnsWhileWalking) {
+  const RunSummary s = runSimulation(walking(0.5, 1.0, 10.0));
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_NEAR(s.mean_yaw_rate_radps, 1.0, 0.1);
+  EXPECT_NEAR(s.mean_forward_speed_mps, 0.5, 0.05);
+}
+
+TEST(ClosedLoop, IsDeterministic) {
+  const RunSummary a = runSimulation(walking(1.0, 0.0, 3.0));
+  const RunSummary b = runSimulation(walking(1.0, 0.0, 3.0));
+  EXPECT_EQ(a.mean_forward_speed_mps, b.mean_forward_speed_mps);
+  EXPECT_EQ(a.rms_pitch_rate_radps, b.rms_pitch_rate_radps);
+  EXPECT_EQ(a.max_abs_roll_rad, b.max_abs_roll_rad);
+}
+
+TEST(ClosedLoop, SurvivesAPushWhileWalking) {
+  RunOptions o = walking(1.0, 0.0, 6.0);
+  robot::ExternalForce push;
+  push.force_world = Vec3(0.0, 100.0, 0.0);  // 100 N sideways for 0.01 s (the paper's push)
+  push.start = 6.0;
+  push.duration = 0.01;
+  o.pushes.push_back(push);
+  double peak_lateral_speed = 0.0;
+  const RunSummary s = runSimulation(o, [&](const TickSample& sample) {
+    if (sample.time >= push.start && sample.time < push.start + 0.3)
+      peak_lateral_speed = std::max(peak_lateral_speed, sample.truth->state.velocity_world.y());
+  });
+  // The impulse (1 N s on 13.1 kg) must show in the motion: the push really happened.
+  EXPECT_GT(peak_lateral_speed, 0.05);
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_LT(s.max_abs_roll_rad, 0.3);
+}
+
+TEST(ClosedLoop, BadOptionsGiveClearErrors) {
+  RunOptions o = walking(1.0, 0.0, 1.0);
+  o.controller = "no-such-mpc";
+  EXPECT_THROW(
+      {
+        try {
+          runSimulation(o);
+        } catch (const std::exception& e) {
+          EXPECT_NE(std::string(e.what()).find("no-such-mpc"), std::string::npos);
+          throw;
+        }
+      },
+      std::invalid_argument);
+  o = walking(1.0, 0.0, 1.0);
+  o.scene = "no-such-scene";
+  EXPECT_THROW(runSimulation(o), std::runtime_error);
+  o = walking(1.0, 0.0, -1.0);
+  EXPECT_THROW(runSimulation(o), std::runtime_error);
+  o = walking(NAN, 0.0, 1.0);
+  EXPECT_THROW(runSimulation(o), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace quietstep::sim
