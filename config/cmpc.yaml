@@ -1,0 +1,68 @@
+# Convex-MPC baseline profile (the embedded defaults of `quietstep run`).
+# Every key is optional: a file overrides only what it names. Units are SI.
+# `quietstep run --config FILE --echo-config` prints the effective values.
+control_dt: 0.002          # s, the 500 Hz control tick
+body_height: 0.30          # m, trunk origin above the ground
+min_stand_time: 0.5        # s standing before walking may start
+
+gait:
+  type: trot               # trot | walk | stand
+  swing_time: 0.25         # s
+  stance_time: 0.25        # s
+
+swing:
+  apex_height: 0.08        # m above the higher of lift-off and touchdown
+  lift_fraction: 0.35      # 35 % of the swing rising, 65 % descending (the paper)
+
+foothold:
+  capture_gain_scale: 1.0  # times sqrt(h/g)
+  max_offset: 0.25         # m, clamp of the Raibert + capture-point offset
+  lateral_offset: 0.0      # m, extra outward offset of the nominal foothold
+
+mpc:
+  horizon: 20              # steps
+  dt: 0.025                # s per step; the MPC runs once per step (fixed rate)
+  friction_coefficient: 0.4
+  max_normal_force: 150    # N per foot
+  weights:                 # Cheetah's (Di Carlo et al. 2018)
+    orientation: [0.25, 0.25, 10]      # roll, pitch, yaw
+    position: [2, 2, 50]
+    angular_velocity: [0, 0, 0.3]
+    velocity: [0.2, 0.2, 0.1]
+  force_weight: 4.0e-5     # alpha
+  latency: 0.0             # s before a solution may be used (lock-step latency model)
+
+wbic:
+  kp_body: [100, 100, 100]
+  kd_body: [10, 10, 10]
+  kp_orientation: [100, 100, 100]
+  kd_orientation: [10, 10, 10]
+  kp_foot: [500, 500, 500]
+  kd_foot: [10, 10, 10]
+  floating_base_weight: 0.1
+  reaction_force_weight: 1.0
+  friction_coefficient: 0.4
+  max_normal_force: 300    # N
+
+stance_gains: {kp: [10, 10, 10], kd: [1, 1, 1]}   # joint PD around the WBC's q_des, qd_des
+swing_gains: {kp: [10, 10, 10], kd: [1, 1, 1]}
+
+stand_up:
+  duration: 1.5            # s
+  kp: 60
+  kd: 3
+  stand_pose: [0.0, 0.8, -1.6]   # hip, thigh, calf (rad)
+
+safety:
+  max_roll: 0.7            # rad
+  max_pitch: 0.7           # rad
+  min_height: 0.12         # m
+  max_wbc_failures: 5      # ticks holding the last command before damping
+  damping_kd: 2.0
+
+command_limits:
+  max_vx: 2.0              # m/s
+  max_vy: 0.6              # m/s
+  max_yaw_rate: 3.0        # rad/s
+  max_accel: 0.5           # m/s^2
+  max_yaw_accel: 3.0       # rad/s^2
