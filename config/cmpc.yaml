@@ -19,6 +19,11 @@ foothold:
   max_offset: 0.25         # m, clamp of the Raibert + capture-point offset
   lateral_offset: 0.0      # m, extra outward offset of the nominal foothold
 
+contact_detection:         # a swing foot meeting the ground early becomes a stance foot
+  enabled: true
+  force_threshold: 20      # N of measured foot force
+  min_swing_progress: 0.5  # only in the second half of the swing
+
 mpc:
   horizon: 20              # steps
   dt: 0.025                # s per step; the MPC runs once per step (fixed rate)

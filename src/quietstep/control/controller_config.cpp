@@ -74,6 +74,13 @@ void readRoot(ConfigReader& r, ControllerConfig& c) {
     f.read("lateral_offset", c.foothold.lateral_offset, -0.05, 0.1);
     f.rejectUnknownKeys();
   }
+  {
+    ConfigReader d = r.child("contact_detection");
+    d.read("enabled", c.contact_detection.enabled);
+    d.read("force_threshold", c.contact_detection.force_threshold, 1.0, 200.0);
+    d.read("min_swing_progress", c.contact_detection.min_swing_progress, 0.0, 1.0);
+    d.rejectUnknownKeys();
+  }
   readMpc(r.child("mpc"), c.mpc);
   readWbic(r.child("wbic"), c.wbic);
   readGains(r.child("stance_gains"), c.stance_gains);
@@ -143,7 +150,9 @@ std::string echo(const ControllerConfig& c) {
     << ", stance_time: " << c.gait.stance_time << "}\nswing: {apex_height: " << c.swing.apex_height
     << ", lift_fraction: " << c.swing.lift_fraction << "}\nfoothold: {capture_gain_scale: "
     << c.foothold.capture_gain_scale << ", max_offset: " << c.foothold.max_offset
-    << ", lateral_offset: " << c.foothold.lateral_offset << "}\nmpc: {horizon: " << c.mpc.horizon
+    << ", lateral_offset: " << c.foothold.lateral_offset << "}\ncontact_detection: {enabled: "
+    << (c.contact_detection.enabled ? "true" : "false") << ", force_threshold: " << c.contact_detection.force_threshold
+    << ", min_swing_progress: " << c.contact_detection.min_swing_progress << "}\nmpc: {horizon: " << c.mpc.horizon
     << ", dt: " << c.mpc.dt << ", friction_coefficient: " << c.mpc.friction_coefficient
     << ", max_normal_force: " << c.mpc.max_normal_force << ", weights: " << c.mpc.weights.transpose().format(row)
     << ", force_weight: " << c.mpc.force_weight << ", latency: " << c.mpc.latency << "}\n";

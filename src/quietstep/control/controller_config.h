@@ -27,6 +27,13 @@ struct FootholdConfig {
   double lateral_offset = 0.0;      // m, extra outward offset of the nominal foothold
 };
 
+// Early touchdown detection from the measured foot force (see FootstepPlanner).
+struct ContactDetectionConfig {
+  bool enabled = true;
+  double force_threshold = 20.0;    // N
+  double min_swing_progress = 0.5;  // share of the swing after which a contact counts
+};
+
 struct MpcConfig {
   int horizon = 20;
   double dt = 0.025;  // s
@@ -75,6 +82,7 @@ struct ControllerConfig {
   GaitConfig gait;
   SwingConfig swing;
   FootholdConfig foothold;
+  ContactDetectionConfig contact_detection;
   MpcConfig mpc;
   WbicConfig wbic;
   JointGains stance_gains;

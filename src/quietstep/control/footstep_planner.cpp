@@ -5,8 +5,8 @@
 namespace quietstep::control {
 
 FootstepPlanner::FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing,
-                                 planning::FootholdPlanner footholds)
-    : gait_(std::move(gait)), swing_params_(swing), footholds_(std::move(footholds)) {}
+                                 planning::FootholdPlanner footholds, ContactDetection detection)
+    : gait_(std::move(gait)), swing_params_(swing), footholds_(std::move(footholds)), detection_(detection) {}
 
 void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_world) {
   gait_start_ = t;
@@ -16,6 +16,7 @@ void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_wor
     targets_[l].position_world = targets_[l].touchdown_world = feet_world[l];
     stance_foot_world_[l] = feet_world[l];
     swings_[l].reset();
+    early_contact_[l] = false;
   }
 }
 
@@ -37,24 +38,41 @@ planning::FootholdInput FootstepPlanner::footholdInput(const BodyMotion& body) c
   return in;
 }
 
-void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_world, const BodyMotion& body) {
+void FootstepPlanner::enterStance(Leg leg, double progress, const Vec3& foot_world) {
+  const int l = legIndex(leg);
+  LegTarget& target = targets_[l];
+  if (!target.stance) stance_foot_world_[l] = foot_world;  // touchdown: latch the foothold
+  swings_[l].reset();
+  target.stance = true;
+  target.stance_progress = progress;
+  target.swing_progress = 0.0;
+  target.position_world = target.touchdown_world = stance_foot_world_[l];
+  target.velocity_world.setZero();
+  target.acceleration_world.setZero();
+}
+
+bool FootstepPlanner::touchedDownEarly(Leg leg, double tg, double foot_force) const {
+  return detection_.enabled && swings_[legIndex(leg)].has_value() &&
+         gait_.swingProgress(leg, tg) >= detection_.min_swing_progress && foot_force >= detection_.force_threshold;
+}
+
+void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_world, const Vec4& foot_force,
+                             const BodyMotion& body) {
   const double tg = gaitTime(t);
   const planning::FootholdInput in = footholdInput(body);
   for (Leg leg : kAllLegs) {
     const int l = legIndex(leg);
-    LegTarget& target = targets_[l];
-    const bool stance_now = gait_.inStance(leg, tg);
-    if (stance_now) {
-      if (!target.stance) stance_foot_world_[l] = feet_world[l];  // touchdown: latch the foothold
-      swings_[l].reset();
-      target.stance = true;
-      target.stance_progress = gait_.stanceProgress(leg, tg);
-      target.swing_progress = 0.0;
-      target.position_world = target.touchdown_world = stance_foot_world_[l];
-      target.velocity_world.setZero();
-      target.acceleration_world.setZero();
+    if (gait_.inStance(leg, tg)) {
+      early_contact_[l] = false;
+      enterStance(leg, gait_.stanceProgress(leg, tg), feet_world[l]);
       continue;
     }
+    if (early_contact_[l] || touchedDownEarly(leg, tg, foot_force[l])) {
+      early_contact_[l] = true;
+      enterStance(leg, 0.0, feet_world[l]);
+      continue;
+    }
+    LegTarget& target = targets_[l];
     const double remaining = gait_.timeToTouchdown(leg, tg);
     const Vec3 touchdown = footholds_.plan(leg, in, remaining);
     if (!swings_[l]) {  // lift-off: start a swing from where the foot is
@@ -88,7 +106,14 @@ void FootstepPlanner::predictHorizon(double t, int horizon, double dt, const Bod
   const planning::FootholdInput in = footholdInput(body);
   for (Leg leg : kAllLegs) {
     const int l = legIndex(leg);
+    // A leg that touched down early stays on its foot until its scheduled stance.
+    const double early_until = early_contact_[l] ? tg + gait_.timeToTouchdown(leg, tg) : tg;
     for (int k = 0; k < horizon; ++k) {
+      if (tg + (k + 0.5) * dt < early_until) {
+        contacts[k][l] = true;
+        feet[k][l] = stance_foot_world_[l];
+        continue;
+      }
       const double tk = tg + (k + 0.5) * dt;
       // Start of the stance that contains tk (if any): before now => the current foot.
       const double stance_start = tk - gait_.stanceProgress(leg, tk) * gait_.stanceTime();

@@ -34,19 +34,31 @@ struct BodyMotion {
   double foot_center_height = 0.02;  // ground + foot radius
 };
 
+// Early touchdown: a swing foot that meets the ground late in its swing becomes a
+// stance foot at once (instead of being pushed into the ground until the scheduled
+// touchdown, which kicks the body).
+struct ContactDetection {
+  bool enabled = true;
+  double force_threshold = 20.0;    // N of measured foot force
+  double min_swing_progress = 0.5;  // only in the second half of the swing
+};
+
 class FootstepPlanner {
  public:
-  FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing, planning::FootholdPlanner footholds);
+  FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing, planning::FootholdPlanner footholds,
+                  ContactDetection detection = {});
 
   // Starts the gait clock at `t` with the feet where they are (all treated as in stance).
   void reset(double t, const std::array<Vec3, kNumLegs>& feet_world);
   void setGait(gait::GaitSchedule gait, double t, const std::array<Vec3, kNumLegs>& feet_world);
-  // Advances to time t with the measured feet and the body motion.
-  void update(double t, const std::array<Vec3, kNumLegs>& feet_world, const BodyMotion& body);
+  // Advances to time t with the measured feet, foot forces and the body motion.
+  void update(double t, const std::array<Vec3, kNumLegs>& feet_world, const Vec4& foot_force, const BodyMotion& body);
 
   const LegTarget& target(Leg leg) const { return targets_[legIndex(leg)]; }
   gait::ContactFlags stance() const;
   const gait::GaitSchedule& gait() const { return gait_; }
+  // True while a leg that touched down early waits for its scheduled stance.
+  bool earlyContact(Leg leg) const { return early_contact_[legIndex(leg)]; }
   double gaitTime(double t) const { return t - gait_start_; }
 
   // Contact table and foot positions for steps k = 0..N-1 of dt from time t.
@@ -55,10 +67,14 @@ class FootstepPlanner {
 
  private:
   planning::FootholdInput footholdInput(const BodyMotion& body) const;
+  void enterStance(Leg leg, double progress, const Vec3& foot_world);
+  bool touchedDownEarly(Leg leg, double tg, double foot_force) const;
 
   gait::GaitSchedule gait_;
   planning::SwingParams swing_params_;
   planning::FootholdPlanner footholds_;
+  ContactDetection detection_;
+  std::array<bool, kNumLegs> early_contact_{};
   double gait_start_ = 0.0;
   std::array<LegTarget, kNumLegs> targets_;
   std::array<std::optional<planning::SwingTrajectory>, kNumLegs> swings_;

@@ -79,8 +79,10 @@ LocomotionController::LocomotionController(ControllerConfig config, std::shared_
   mass_ = model_->totalMass();
   model_->compositeAtPose(standPose(config_.stand_up), com_offset_body_, inertia_body_);
   planning::SwingParams swing{config_.swing.apex_height, config_.swing.lift_fraction};
+  const ContactDetection detection{config_.contact_detection.enabled, config_.contact_detection.force_threshold,
+                                   config_.contact_detection.min_swing_progress};
   footsteps_ = std::make_unique<FootstepPlanner>(gait::GaitSchedule::stand(), swing,
-                                                 makeFootholdPlanner(*model_, config_.foothold));
+                                                 makeFootholdPlanner(*model_, config_.foothold), detection);
   last_command_ = LowCommand::damping(config_.safety.damping_kd);
 }
 
@@ -106,6 +108,7 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
     expectation.stance_progress[legIndex(leg)] = footsteps_->target(leg).stance_progress;
   }
   estimator_->update(sensors, expectation);
+  foot_force_ = sensors.foot_force;
   const RobotState& state = estimator_->state();
   if (state.position_world.allFinite() && state.orientation.coeffs().allFinite() && state.q.allFinite() &&
       state.qd.allFinite())
@@ -210,7 +213,7 @@ LowCommand LocomotionController::locomotionTick(double t, const RobotState& stat
   info_.command = command_filter_.current();
   updateDesiredBody(state);
   const BodyMotion body = bodyMotion(state);
-  footsteps_->update(t, feetWorld(), body);
+  footsteps_->update(t, feetWorld(), foot_force_, body);
   info_.planned_stance = footsteps_->stance();
   if (mpc_runner_->updateDue(t)) updateMpc(t, state, body);
   const mpc::MpcSolution* solution = mpc_runner_->usableSolution(t);

@@ -96,6 +96,7 @@ class LocomotionController {
   double desired_yaw_ = 0.0;
   double ground_height_ = 0.0;
 
+  Vec4 foot_force_ = Vec4::Zero();  // measured, for touchdown detection
   planning::VelocityCommand velocity_target_;
   bool start_requested_ = false, walk_requested_ = false, estop_ = false;
   LowCommand last_command_;
