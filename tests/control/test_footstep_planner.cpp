@@ -1,0 +1,151 @@
+// FootstepPlanner: follows the schedule, latches lift-off and touchdown points,
+// predicts feet over the MPC horizon, and handles early touchdowns.
+#include <gtest/gtest.h>
+
+#include "quietstep/control/footstep_planner.h"
+#include "quietstep/control/mpc_problem_builder.h"
+
+namespace quietstep::control {
+namespace {
+
+std::array<Vec3, kNumLegs> nominalFeet() {
+  std::array<Vec3, kNumLegs> feet;
+  for (Leg leg : kAllLegs) feet[legIndex(leg)] = Vec3(frontSign(leg) * 0.19, leftSign(leg) * 0.13, 0.02);
+  return feet;
+}
+
+planning::FootholdPlanner footholds() {
+  std::array<Vec3, kNumLegs> nominal;
+  for (Leg leg : kAllLegs) nominal[legIndex(leg)] = Vec3(frontSign(leg) * 0.19, leftSign(leg) * 0.13, 0.0);
+  return planning::FootholdPlanner(nominal, planning::FootholdParams{});
+}
+
+BodyMotion movingBody(double vx) {
+  BodyMotion b;
+  b.position_world = Vec3(0, 0, 0.3);
+  b.velocity_world = Vec3(vx, 0, 0);
+  b.command.vx = vx;
+  b.com_height = 0.3;
+  b.foot_center_height = 0.02;
+  return b;
+}
+
+class FootstepPlannerTest : public ::testing::Test {
+ protected:
+  FootstepPlanner planner_{gait::GaitSchedule::trot(0.25, 0.25), planning::SwingParams{}, footholds()};
+};
+
+TEST_F(FootstepPlannerTest, FollowsTheTrotScheduleAndStartsSwingsAtTheFoot) {
+  auto feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+  // Trot offsets (FR 0, FL .5, RR .5, RL 0): FR and RL in stance first.
+  EXPECT_TRUE(planner_.target(Leg::FR).stance);
+  EXPECT_TRUE(planner_.target(Leg::RL).stance);
+  EXPECT_FALSE(planner_.target(Leg::FL).stance);
+  EXPECT_FALSE(planner_.target(Leg::RR).stance);
+  // A swing starts where the foot is, with (nearly) zero velocity.
+  EXPECT_LT((planner_.target(Leg::FL).position_world - feet[legIndex(Leg::FL)]).norm(), 1e-4);
+  EXPECT_LT(planner_.target(Leg::FL).velocity_world.norm(), 1e-2);
+  // The swing began at t = 0 (its phase origin): at 35 % of it the foot is at the apex,
+  // 8 cm above the 2 cm foot-centre height.
+  planner_.update(0.35 * 0.25, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_NEAR(planner_.target(Leg::FL).position_world.z(), 0.02 + 0.08, 1e-9);
+}
+
+TEST_F(FootstepPlannerTest, StanceFeetStayAndFutureFootholdsArePlanned) {
+  auto feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  const BodyMotion body = movingBody(1.0);
+  planner_.update(0.01, feet, Vec4::Zero(), body);
+  gait::ContactTable contacts;
+  std::vector<std::array<Vec3, kNumLegs>> predicted;
+  planner_.predictHorizon(0.01, 20, 0.025, body, contacts, predicted);
+  ASSERT_EQ(contacts.size(), 20u);
+  // FR is in stance now (phase [0, 0.5)), until t = 0.25: steps whose middle is before that use the current foot.
+  for (int k = 0; k < 9; ++k) {
+    EXPECT_TRUE(contacts[k][legIndex(Leg::FR)]);
+    EXPECT_EQ(predicted[k][legIndex(Leg::FR)], feet[legIndex(Leg::FR)]);
+  }
+  // FL swings now and lands at t = 0.25: its later stance foot is the planned foothold
+  // for that touchdown, ahead of the hip by the body motion until then plus v T_st / 2.
+  const planning::FootholdPlanner fh = footholds();
+  planning::FootholdInput in;
+  in.position_world = body.position_world;
+  in.velocity_world = body.velocity_world;
+  in.velocity_cmd_body = Vec3(1.0, 0, 0);
+  in.com_height = 0.3;
+  in.ground_height = 0.02;
+  in.stance_time = 0.25;
+  const Vec3 expected = fh.plan(Leg::FL, in, 0.25 - 0.01);
+  for (int k = 10; k < 19; ++k) {
+    ASSERT_TRUE(contacts[k][legIndex(Leg::FL)]);
+    EXPECT_LT((predicted[k][legIndex(Leg::FL)] - expected).norm(), 1e-12);
+  }
+  EXPECT_NEAR(expected.x(), 0.19 + 0.24 + 0.125, 1e-9);
+}
+
+TEST_F(FootstepPlannerTest, EarlyTouchdownBecomesStanceOnlyLateInTheSwing) {
+  auto feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  Vec4 force = Vec4::Zero();
+  force[legIndex(Leg::FL)] = 50.0;
+  // Early in the swing a force reading (e.g. a scuff) is ignored.
+  planner_.update(0.05, feet, force, movingBody(0.0));
+  EXPECT_FALSE(planner_.target(Leg::FL).stance);
+  // Late in the swing it is a touchdown: the leg is stance from now on and in the horizon.
+  planner_.update(0.20, feet, force, movingBody(0.0));
+  EXPECT_TRUE(planner_.target(Leg::FL).stance);
+  EXPECT_TRUE(planner_.earlyContact(Leg::FL));
+  EXPECT_FALSE(planner_.target(Leg::RR).stance);  // no force on RR
+  gait::ContactTable contacts;
+  std::vector<std::array<Vec3, kNumLegs>> predicted;
+  planner_.predictHorizon(0.20, 10, 0.025, movingBody(0.0), contacts, predicted);
+  EXPECT_TRUE(contacts[0][legIndex(Leg::FL)]);
+  EXPECT_TRUE(contacts[1][legIndex(Leg::FL)]);
+  EXPECT_FALSE(contacts[0][legIndex(Leg::RR)]);
+  // The flag clears at the scheduled stance.
+  planner_.update(0.26, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_FALSE(planner_.earlyContact(Leg::FL));
+  EXPECT_TRUE(planner_.target(Leg::FL).stance);
+}
+
+TEST(MpcProblemBuilder, ConvertsTrunkReferencesToTheComAndFeetToContactPoints) {
+  FootstepPlanner planner(gait::GaitSchedule::stand(), planning::SwingParams{}, footholds());
+  const auto feet = nominalFeet();
+  planner.reset(0.0, feet);
+  const BodyMotion body = movingBody(0.5);
+  planner.update(0.0, feet, Vec4::Zero(), body);
+  MpcProblemInputs in;
+  in.time = 1.0;
+  in.horizon = 8;
+  in.dt = 0.025;
+  in.state.position_world = Vec3(0.1, 0.0, 0.3);
+  in.state.orientation = Quat(Eigen::AngleAxisd(0.2, Vec3::UnitZ()));
+  in.com_world = in.state.position_world + in.state.rotation() * Vec3(0.01, 0.0, -0.005);
+  in.desired_position_world = Vec3(0.1, 0.0, 0.3);
+  in.desired_yaw = 0.2;
+  in.command.vx = 0.5;
+  in.foot_radius = 0.02;
+  const mpc::MpcProblem p = buildMpcProblem(in, planner, body);
+  ASSERT_EQ(p.reference.size(), 8u);
+  ASSERT_EQ(p.contacts.size(), 8u);
+  ASSERT_EQ(p.feet_world.size(), 8u);
+  EXPECT_EQ(p.x0.com_world, in.com_world);
+  // Reference k is at time + (k+1) dt: the trunk moves 0.5 m/s along yaw 0.2; the COM
+  // keeps its body-frame offset.
+  for (int k = 0; k < 8; ++k) {
+    const double t = (k + 1) * in.dt;
+    const Mat3 Rk = p.reference[k].rotation;
+    const Vec3 trunk = in.desired_position_world + Vec3(std::cos(0.2), std::sin(0.2), 0) * 0.5 * t;
+    EXPECT_LT((p.reference[k].com_world - (trunk + Rk * Vec3(0.01, 0.0, -0.005))).norm(), 1e-12);
+    EXPECT_LT((p.reference[k].velocity_world - Vec3(std::cos(0.2), std::sin(0.2), 0) * 0.5).norm(), 1e-12);
+    for (Leg leg : kAllLegs) {
+      EXPECT_TRUE(p.contacts[k][legIndex(leg)]);
+      EXPECT_NEAR(p.feet_world[k][legIndex(leg)].z(), 0.0, 1e-12);  // contact point, not the sphere centre
+    }
+  }
+}
+
+}  // namespace
+}  // namespace quietstep::control
