@@ -82,21 +82,27 @@ TEST(ClosedLoop, IsDeterministic) {
 }
 
 TEST(ClosedLoop, SurvivesAPushWhileWalking) {
-  RunOptions o = walking(1.0, 0.0, 6.0);
   robot::ExternalForce push;
   push.force_world = Vec3(0.0, 100.0, 0.0);  // 100 N sideways for 0.01 s (the paper's push)
   push.start = 6.0;
   push.duration = 0.01;
-  o.pushes.push_back(push);
-  double peak_lateral_speed = 0.0;
-  const RunSummary s = runSimulation(o, [&](const TickSample& sample) {
-    if (sample.time >= push.start && sample.time < push.start + 0.3)
-      peak_lateral_speed = std::max(peak_lateral_speed, sample.truth->state.velocity_world.y());
-  });
-  // The impulse (1 N s on 13.1 kg) must show in the motion: the push really happened.
-  EXPECT_GT(peak_lateral_speed, 0.05);
-  EXPECT_FALSE(s.fell) << s.failure_reason;
-  EXPECT_LT(s.max_abs_roll_rad, 0.3);
+  auto peakLateralSpeed = [&](bool with_push, RunSummary& summary) {
+    RunOptions o = walking(1.0, 0.0, 6.0);
+    if (with_push) o.pushes.push_back(push);
+    double peak = 0.0;
+    summary = runSimulation(o, [&](const TickSample& sample) {
+      if (sample.time >= push.start && sample.time < push.start + 0.3)
+        peak = std::max(peak, sample.truth->state.velocity_world.y());
+    });
+    return peak;
+  };
+  RunSummary pushed, unpushed;
+  const double peak_pushed = peakLateralSpeed(true, pushed);
+  const double peak_unpushed = peakLateralSpeed(false, unpushed);
+  // The impulse (1 N s on 13.1 kg, 0.076 m/s) must show in the motion.
+  EXPECT_GT(peak_pushed - peak_unpushed, 0.04) << peak_pushed << " vs " << peak_unpushed;
+  EXPECT_FALSE(pushed.fell) << pushed.failure_reason;
+  EXPECT_LT(pushed.max_abs_roll_rad, 0.3);
 }
 
 TEST(ClosedLoop, BadOptionsGiveClearErrors) {
