@@ -33,6 +33,10 @@ void printSummary(const quietstep::sim::RunSummary& s, const std::string& out_di
 int main(int argc, char** argv) {
   CLI::App app{"quietstep — quiet, smooth locomotion control for guide-dog quadrupeds (Unitree Go1)"};
   app.require_subcommand(1);
+  // One error line (the option and what is wrong), as for every other error.
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return std::string("quietstep: error: ") + e.what() + " (see --help)\n";
+  });
 
   quietstep::sim::RunOptions options;
   options.output_dir = "out/run";
@@ -56,7 +60,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 1;
   }
 
   try {

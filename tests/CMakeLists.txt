@@ -25,3 +25,7 @@ quietstep_folder_test(control qs_control)
 quietstep_folder_test(sim qs_sim)
 # Closed-loop tests: the whole controller in MuJoCo, lock-step and deterministic.
 quietstep_folder_test(closed_loop qs_sim)
+# The command-line program, run as a user would.
+quietstep_folder_test(cli qs_common)
+target_compile_definitions(test_cli PRIVATE QUIETSTEP_CLI="$<TARGET_FILE:quietstep>")
+add_dependencies(test_cli quietstep)

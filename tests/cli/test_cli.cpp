@@ -1,0 +1,90 @@
+// The quietstep command as a user runs it: exit codes, the one-line errors, the
+// files it writes.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string out;  // stdout and stderr
+};
+
+Result runCli(const std::string& args) {
+  const std::string cmd = std::string(QUIETSTEP_CLI) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.out += buffer.data();
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+int lineCount(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+TEST(Cli, HelpDocumentsTheRunOptions) {
+  const Result r = runCli("run --help");
+  EXPECT_EQ(r.status, 0);
+  for (const char* option : {"--controller", "--speed", "--duration", "--scene", "--out", "--config", "--yaw-rate"})
+    EXPECT_NE(r.out.find(option), std::string::npos) << option;
+}
+
+TEST(Cli, BadInputGivesOneErrorLineAndNonZeroExit) {
+  for (const char* args : {"run --controller nope --out ''", "run --scene nope --out ''",
+                           "run --config /no/such.yaml --out ''", "run --duration -3 --out ''"}) {
+    const Result r = runCli(args);
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_EQ(lineCount(r.out), 1) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("error"), std::string::npos) << r.out;
+  }
+  for (const char* args : {"run --speed fast", "run --bogus", ""}) {
+    const Result r = runCli(args);
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_EQ(lineCount(r.out), 1) << args << ": " << r.out;
+  }
+  EXPECT_NE(runCli("run --speed fast").out.find("--speed"), std::string::npos);
+}
+
+TEST(Cli, RunWritesTheLogAndSummary) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "quietstep_cli_test";
+  std::filesystem::remove_all(dir);
+  const Result r = runCli("run --duration 1 --speed 0.5 --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("did not fall"), std::string::npos) << r.out;
+  std::ifstream summary(dir / "summary.json");
+  std::stringstream json;
+  json << summary.rdbuf();
+  for (const char* key : {"\"fell\": false", "\"duration_s\"", "\"mean_forward_speed_mps\"", "\"rms_roll_rate_radps\"",
+                          "\"rms_pitch_rate_radps\"", "\"max_abs_roll_rad\"", "\"max_abs_pitch_rad\""})
+    EXPECT_NE(json.str().find(key), std::string::npos) << key;
+  std::ifstream log(dir / "log.csv");
+  std::string header;
+  std::getline(log, header);
+  for (const char* column : {"t,mode,x,y,z", "q_FR_hip", "qd_RL_calf", "tau_FL_thigh", "contact_FR", "force_RL",
+                             "cmd_vx"})
+    EXPECT_NE(header.find(column), std::string::npos) << column;
+  long rows = 0;
+  for (std::string line; std::getline(log, line);) ++rows;
+  EXPECT_GT(rows, 1000);  // 3.5 s at 500 Hz
+}
+
+TEST(Cli, EchoConfigPrintsTheEffectiveProfile) {
+  const Result r = runCli("run --echo-config");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("mpc: {horizon: 20"), std::string::npos) << r.out;
+}
+
+}  // namespace
