@@ -25,21 +25,27 @@ Mat3 exp(const Vec3& phi) {
 }
 
 Vec3 log(const Mat3& R) {
-  const double cos_theta = std::clamp(0.5 * (R.trace() - 1.0), -1.0, 1.0);
-  const double theta = std::acos(cos_theta);
-  if (theta < 1e-8) return vee(R - R.transpose());
-  if (M_PI - theta < 1e-6) {
-    // Near pi: take the axis from the symmetric part, R + I = 2 a a^T (1 - cos) + ...
-    const Mat3 B = 0.5 * (R + Mat3::Identity());
+  // vee(R) = sin(theta) a and trace(R) = 1 + 2 cos(theta). atan2 keeps the angle accurate
+  // near 0 and pi, where acos(cos_theta) loses half the digits (and sin(theta) with them).
+  const Vec3 v = vee(R);
+  const double sin_theta = v.norm();
+  const double cos_theta = 0.5 * (R.trace() - 1.0);
+  const double theta = std::atan2(sin_theta, cos_theta);
+  // First order: R ~ I + hat(phi).
+  if (theta < 1e-8) return v;
+  if (M_PI - theta < 1e-3) {
+    // Near pi the skew part vanishes; take the axis from the symmetric part,
+    // (R + R^T) / 2 = cos(theta) I + (1 - cos(theta)) a a^T.
+    const Mat3 B = (0.5 * (R + R.transpose()) - cos_theta * Mat3::Identity()) / (1.0 - cos_theta);
     int k = 0;
     B.diagonal().maxCoeff(&k);
     Vec3 axis = B.col(k) / std::sqrt(std::max(B(k, k), 1e-12));
     axis.normalize();
     // Fix the sign with the (small) skew part.
-    if (axis.dot(vee(R - R.transpose())) < 0.0) axis = -axis;
+    if (axis.dot(v) < 0.0) axis = -axis;
     return theta * axis;
   }
-  return theta / (2.0 * std::sin(theta)) * Vec3(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+  return theta / sin_theta * v;
 }
 
 Mat3 rightJacobian(const Vec3& phi) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 namespace quietstep::mpc {
 
@@ -29,23 +30,22 @@ MpcStatus MpcRunner::submit(const MpcProblem& problem) {
     ++failures_;
     return status;
   }
-  pending_ = solver_->solution();
-  pending_ready_time_ = problem.time + config_.latency;
-  has_pending_ = true;
+  pending_.push_back({problem.time + config_.latency, solver_->solution()});
   return status;
 }
 
 const MpcSolution* MpcRunner::usableSolution(double t) {
-  if (has_pending_ && t + 1e-12 >= pending_ready_time_) {
-    ready_ = pending_;
+  while (!pending_.empty() && t + 1e-12 >= pending_.front().ready_time) {
+    ready_ = std::move(pending_.front().solution);
     has_ready_ = true;
-    has_pending_ = false;
+    pending_.pop_front();
   }
   return has_ready_ ? &ready_ : nullptr;
 }
 
 void MpcRunner::reset() {
-  has_ready_ = has_pending_ = false;
+  has_ready_ = false;
+  pending_.clear();
   next_due_ = -1e300;
 }
 

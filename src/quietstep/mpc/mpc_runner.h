@@ -6,6 +6,7 @@
 // are deterministic. Fixed-rate scheduling solves once per MPC step (the first tick
 // at or after each multiple of `update_period`, the original MIT scheduling);
 // every-tick scheduling solves at every control tick.
+#include <deque>
 #include <memory>
 
 #include "quietstep/mpc/mpc_solver.h"
@@ -42,9 +43,15 @@ class MpcRunner {
   std::unique_ptr<MpcSolver> solver_;
   MpcRunnerConfig config_;
   double next_due_ = -1e300;
-  MpcSolution ready_, pending_;
-  double pending_ready_time_ = 0.0;
-  bool has_ready_ = false, has_pending_ = false;
+  struct Pending {
+    double ready_time;
+    MpcSolution solution;
+  };
+  MpcSolution ready_;
+  // Solutions still in flight, oldest first. With a latency longer than the update
+  // interval several are in flight at once; a newer one must not discard an older one.
+  std::deque<Pending> pending_;
+  bool has_ready_ = false;
   int updates_ = 0, failures_ = 0;
 };
 

@@ -143,7 +143,9 @@ void MujocoRobot::addForceAtPoint(int body, const Vec3& point_world, const Vec3&
 
 void MujocoRobot::applyExternalForces() {
   mju_zero(data_->xfrc_applied, 6 * model_->nbody);
-  const double t = data_->time;
+  // data_->time is a running sum of physics_dt and drifts by a few ulp; the epsilon (as for
+  // the commands) keeps a window [start, start + duration) at exactly duration / dt steps.
+  const double t = data_->time + 1e-9;
   for (const auto& [body, f] : forces_) {
     if (t >= f.start && t < f.start + f.duration) addForceAtPoint(body, pointWorld(body, f.point_body), f.force_world);
   }
