@@ -8,6 +8,7 @@
 // H must be symmetric positive definite. Upper bounds are written as negated
 // lower-bound rows. Used by the convex MPC (condensed) and by the WBIC.
 #include <string_view>
+#include <vector>
 
 #include "quietstep/common/types.h"
 
@@ -50,6 +51,20 @@ struct GoldfarbIdnaniSettings {
 // convex quadratic programs". Starts at the unconstrained minimum, adds equalities,
 // then adds the most violated inequality at a time, with Givens updates of the QR
 // factorisation of the active constraints in the H^{-1/2} metric.
+//
+// Implementation choices (dense_qp.cpp):
+// * Violation test: row i is violated when A_in x - b_in < -feasibility_tol * scale_i with
+//   scale_i = ||a_i|| * max(1, ||x||) + |b_i| (the size of the terms that make up the slack). The most
+//   violated row is the one furthest from its hyperplane, (a_i x - b_i) / ||a_i||.
+// * Linearly dependent equalities are accepted when consistent: a row that lies in the span of the
+//   equalities already added and is satisfied within the tolerance is skipped and gets lambda_eq = 0.
+//   An inconsistent one makes the problem kInfeasible. An all-zero row with b <= 0 is always satisfied.
+// * kInvalidProblem: sizes inconsistent (a matrix with 0 rows may have any column count), a non-finite
+//   entry, H not symmetric (relative 1e-9), or H not numerically positive definite (a Cholesky pivot
+//   below 1e-14 * max diag(H), i.e. condition number above ~1e14). x and the multipliers are then empty.
+// * On kInfeasible and kMaxIterations, x and the multipliers are the last iterate, which satisfies
+//   stationarity with lambda_in >= 0 (the partially added row included).
+// * iterations counts every add (equalities included) and every drop; max_iterations bounds them.
 class GoldfarbIdnaniSolver {
  public:
   explicit GoldfarbIdnaniSolver(GoldfarbIdnaniSettings settings = {});
@@ -57,10 +72,37 @@ class GoldfarbIdnaniSolver {
   QpStatus solve(const DenseQp& problem, QpSolution& solution);
 
  private:
+  bool isValid(const DenseQp& problem) const;
+  bool factorize(const MatX& H);
+  void prepare(const DenseQp& problem, VecX& x);
+  // d_ = J^T np_, dual step r_ and (if it exists) primal step z_ for the current active set; false
+  // when np_ is numerically a combination of the active normals (z = 0).
+  bool computeSteps();
+  void addActive(int index, double multiplier);  // needs d_ from computeSteps()
+  void dropActive(int position);
+  int blockingConstraint(double& t1) const;
+  int mostViolated(const DenseQp& problem, const VecX& x);
+  QpStatus addEqualities(const DenseQp& problem, VecX& x);
+  QpStatus addInequalities(const DenseQp& problem, VecX& x);
+  void writeMultipliers(const DenseQp& problem, QpSolution& solution) const;
+
   GoldfarbIdnaniSettings settings_;
   // Workspaces, resized on demand and reused between calls.
-  MatX L_, J_, R_;
-  VecX d_, z_, r_, s_;
+  MatX L_;  // Cholesky factor of H (lower triangle)
+  MatX J_;  // J J^T = H^{-1}; J^T N_active = [R; 0]
+  MatX R_;  // its upper-left q_ x q_ block is the upper-triangular R
+  VecX d_, z_, r_;         // J^T n_p, primal step, dual step
+  VecX np_, u_, s_;        // current normal, multipliers of the active set, inequality slacks
+  VecX norm_eq_, norm_in_;  // row norms of A_eq and A_in
+  std::vector<int> active_;      // in factor order; equality i -> i, inequality i -> m_eq + i
+  std::vector<char> in_active_;  // per inequality
+  int q_ = 0;                    // number of active constraints
+  int num_eq_active_ = 0;        // the equalities come first in active_ and are never dropped
+  int iterations_ = 0;
+  int partial_index_ = -1;       // inequality being added (not yet active), -1 if none
+  double partial_u_ = 0.0;       // its multiplier so far
+  double zn_ = 0.0;              // z^T n_p = |d2|^2
+  double j_norm_ = 0.0;          // |J|_F, invariant under the rotations
 };
 
 }  // namespace quietstep::qp
