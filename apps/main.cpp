@@ -21,8 +21,8 @@ void printSummary(const quietstep::sim::RunSummary& s, const std::string& out_di
   std::printf("  roll / pitch rate %.3f / %.3f rad/s RMS\n", s.rms_roll_rate_radps, s.rms_pitch_rate_radps);
   std::printf("  max |roll|/|pitch| %.3f / %.3f rad\n", s.max_abs_roll_rad, s.max_abs_pitch_rad);
   std::printf("  mean height       %.3f m\n", s.mean_height_m);
-  std::printf("  MPC               %.0f updates, solve %.2f ms mean, %.2f ms max\n", s.mpc_updates,
-              s.mpc_solve_time_mean_ms, s.mpc_solve_time_max_ms);
+  std::printf("  MPC               %.0f updates (%.0f /s), solve %.2f ms median, %.2f ms p99, %.0f failed\n",
+              s.mpc_updates, s.mpc_updates_per_s, s.mpc_solve_ms_median, s.mpc_solve_ms_p99, s.mpc_failures);
   std::printf("  WBIC              %.3f ms mean per tick\n", s.wbc_time_mean_ms);
   std::printf("  wall time         %.1f s\n", s.wall_time_s);
   if (!out_dir.empty()) std::printf("  written           %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
@@ -54,6 +54,11 @@ int main(int argc, char** argv) {
   run->add_option("--config", options.config_path, "Controller YAML overriding the embedded defaults");
   run->add_option("--out", options.output_dir, "Output folder for log.csv and summary.json ('' = none)")
       ->capture_default_str();
+  run->add_option("--drag", options.drag_force, "Handler drag at the harness, N (backward, 45 deg up)")
+      ->capture_default_str();
+  run->add_option("--push", options.push_force, "Sideways push at the trunk, N, lasting 0.01 s")->capture_default_str();
+  run->add_option("--push-time", options.push_time, "Push time, s after walking starts")->capture_default_str();
+  run->add_flag("--realtime", options.realtime, "Run the MPC on its own thread (not deterministic)");
   run->add_flag("--stand", stand, "Stand still instead of walking");
   run->add_flag("--echo-config", echo_config, "Print the effective controller configuration and exit");
 

@@ -84,7 +84,7 @@ class ControllerSafety : public ::testing::Test {
     auto model = std::make_shared<model::RobotModel>(test::go1Model());
     ControllerConfig config;
     controller_ = std::make_unique<LocomotionController>(config, model, std::make_unique<ScriptedEstimator>(&state_),
-                                                         makeMpcSolver("cmpc", config));
+                                                         makeMpcRunner("cmpc", config));
     controller_->requestStart();
   }
   LowCommand tickUntil(double t_end) {

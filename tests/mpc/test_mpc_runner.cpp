@@ -310,7 +310,7 @@ TEST(MpcRunner, RejectsBadConstruction) {
 
 TEST(MpcRunner, ExposesTheSolver) {
   Harness h = makeRunner(fixedRate(0.025));
-  EXPECT_EQ(&h.runner->solver(), h.solver);
+  EXPECT_EQ(h.runner->solverName(), h.solver->name());
   h.runner->submit(problemAt(0.0));
   EXPECT_EQ(h.solver->set_problem_calls, 1);
   EXPECT_EQ(h.solver->iterate_calls, 1);

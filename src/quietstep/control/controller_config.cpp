@@ -33,6 +33,18 @@ void readMpc(ConfigReader r, MpcConfig& m) {
   }
   r.read("force_weight", m.force_weight, 1e-9, 1.0);
   r.read("latency", m.latency, 0.0, 0.1);
+  r.read("latency_model", m.latency_model, {"fixed", "measured"});
+  r.rejectUnknownKeys();
+}
+
+void readNmpc(ConfigReader r, NmpcConfig& n) {
+  r.read("position", n.position, 0.0, 1e6);
+  r.read("velocity", n.velocity, 0.0, 1e6);
+  r.read("angular_velocity", n.angular_velocity, 0.0, 1e6);
+  r.read("orientation", n.orientation, 0.0, 1e6);
+  r.read("force", n.force, 1e-9, 1.0);
+  r.read("sqp_iterations", n.sqp_iterations, 1, 20);
+  r.read("exact_exponential", n.exact_exponential);
   r.rejectUnknownKeys();
 }
 
@@ -82,6 +94,7 @@ void readRoot(ConfigReader& r, ControllerConfig& c) {
     d.rejectUnknownKeys();
   }
   readMpc(r.child("mpc"), c.mpc);
+  readNmpc(r.child("nmpc"), c.nmpc);
   readWbic(r.child("wbic"), c.wbic);
   readGains(r.child("stance_gains"), c.stance_gains);
   readGains(r.child("swing_gains"), c.swing_gains);
@@ -114,8 +127,7 @@ void readRoot(ConfigReader& r, ControllerConfig& c) {
   r.rejectUnknownKeys();
 }
 
-ControllerConfig fromNode(const YAML::Node& node) {
-  ControllerConfig c;
+ControllerConfig fromNode(const YAML::Node& node, ControllerConfig c = {}) {
   ConfigReader r(node, "");
   readRoot(r, c);
   validate(c);
@@ -134,9 +146,9 @@ void validate(const ControllerConfig& c) {
 
 ControllerConfig loadControllerConfig(const std::string& yaml_path) { return fromNode(loadYamlFile(yaml_path)); }
 
-ControllerConfig controllerConfigFromYaml(const std::string& yaml_text) {
+ControllerConfig controllerConfigFromYaml(const std::string& yaml_text, const ControllerConfig& base) {
   try {
-    return fromNode(YAML::Load(yaml_text));
+    return fromNode(YAML::Load(yaml_text), base);
   } catch (const YAML::Exception& e) {
     throw ConfigError(std::string("config: invalid YAML: ") + e.what());
   }
@@ -155,7 +167,14 @@ std::string echo(const ControllerConfig& c) {
     << ", min_swing_progress: " << c.contact_detection.min_swing_progress << "}\nmpc: {horizon: " << c.mpc.horizon
     << ", dt: " << c.mpc.dt << ", friction_coefficient: " << c.mpc.friction_coefficient
     << ", max_normal_force: " << c.mpc.max_normal_force << ", weights: " << c.mpc.weights.transpose().format(row)
-    << ", force_weight: " << c.mpc.force_weight << ", latency: " << c.mpc.latency << "}\n";
+    << ", force_weight: " << c.mpc.force_weight << ", latency: " << c.mpc.latency
+    << ", latency_model: " << c.mpc.latency_model << "}\n";
+  s << "nmpc: {position: " << c.nmpc.position.transpose().format(row) << ", velocity: "
+    << c.nmpc.velocity.transpose().format(row) << ", angular_velocity: "
+    << c.nmpc.angular_velocity.transpose().format(row) << ", orientation: "
+    << c.nmpc.orientation.transpose().format(row) << ", force: " << c.nmpc.force.transpose().format(row)
+    << ", sqp_iterations: " << c.nmpc.sqp_iterations
+    << ", exact_exponential: " << (c.nmpc.exact_exponential ? "true" : "false") << "}\n";
   s << "wbic: {kp_body: " << c.wbic.kp_body.transpose().format(row) << ", kd_body: "
     << c.wbic.kd_body.transpose().format(row) << ", kp_orientation: " << c.wbic.kp_orientation.transpose().format(row)
     << ", kd_orientation: " << c.wbic.kd_orientation.transpose().format(row)

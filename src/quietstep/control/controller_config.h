@@ -43,7 +43,19 @@ struct MpcConfig {
   Eigen::Matrix<double, 12, 1> weights =
       (Eigen::Matrix<double, 12, 1>() << 0.25, 0.25, 10, 2, 2, 50, 0, 0, 0.3, 0.2, 0.2, 0.1).finished();
   double force_weight = 4e-5;
-  double latency = 0.0;  // s, lock-step latency model
+  double latency = 0.0;                 // s, lock-step latency model
+  std::string latency_model = "fixed";  // fixed | measured (the compute time; not deterministic)
+};
+
+// Weights and iterations of the SO(3) NMPC (used with --controller nmpc).
+struct NmpcConfig {
+  Vec3 position = Vec3(20, 20, 200);
+  Vec3 velocity = Vec3(5, 5, 10);
+  Vec3 angular_velocity = Vec3(1, 1, 1);
+  Vec3 orientation = Vec3(100, 100, 50);
+  Vec3 force = Vec3(1e-4, 1e-4, 1e-4);
+  int sqp_iterations = 1;
+  bool exact_exponential = false;
 };
 
 struct WbicConfig {
@@ -84,6 +96,7 @@ struct ControllerConfig {
   FootholdConfig foothold;
   ContactDetectionConfig contact_detection;
   MpcConfig mpc;
+  NmpcConfig nmpc;
   WbicConfig wbic;
   JointGains stance_gains;
   JointGains swing_gains;
@@ -95,8 +108,8 @@ struct ControllerConfig {
 
 // Loads overrides from a YAML file onto the defaults; throws ConfigError naming the key.
 ControllerConfig loadControllerConfig(const std::string& yaml_path);
-// Applies the YAML text (for tests and embedded profiles).
-ControllerConfig controllerConfigFromYaml(const std::string& yaml_text);
+// Applies the YAML text onto `base` (for tests, embedded profiles and overrides).
+ControllerConfig controllerConfigFromYaml(const std::string& yaml_text, const ControllerConfig& base = {});
 // Cross-field checks (e.g. swing time a multiple of the control period); throws ConfigError.
 void validate(const ControllerConfig& config);
 // Human-readable dump of every value.

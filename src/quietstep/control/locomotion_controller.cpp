@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "quietstep/common/so3.h"
 #include "quietstep/control/mpc_problem_builder.h"
@@ -60,21 +61,18 @@ wbc::WbicParams wbicParams(const WbicConfig& c) {
 
 LocomotionController::LocomotionController(ControllerConfig config, std::shared_ptr<model::RobotModel> model,
                                            std::unique_ptr<estimation::StateEstimator> estimator,
-                                           std::unique_ptr<mpc::MpcSolver> mpc_solver)
+                                           std::unique_ptr<mpc::MpcRunner> mpc)
     : config_(std::move(config)),
       model_(std::move(model)),
       estimator_(std::move(estimator)),
+      mpc_runner_(std::move(mpc)),
       fsm_(behavior::BehaviorConfig{config_.min_stand_time}),
       command_filter_(config_.command_limits),
       safety_(config_.safety),
       stand_up_(config_.stand_up),
       wbic_(wbicParams(config_.wbic)) {
   validate(config_);
-  mpc::MpcRunnerConfig runner;
-  runner.schedule = mpc::MpcSchedule::kFixedRate;
-  runner.update_period = config_.mpc.dt;
-  runner.latency = config_.mpc.latency;
-  mpc_runner_ = std::make_unique<mpc::MpcRunner>(std::move(mpc_solver), runner);
+  if (!mpc_runner_) throw std::invalid_argument("LocomotionController: no MPC runner");
 
   mass_ = model_->totalMass();
   model_->compositeAtPose(standPose(config_.stand_up), com_offset_body_, inertia_body_);
@@ -203,8 +201,8 @@ void LocomotionController::updateMpc(double t, const RobotState& state, const Bo
   const mpc::MpcProblem problem = buildMpcProblem(in, *footsteps_, body);
   mpc_runner_->submit(problem);
   info_.mpc_updated = true;
-  info_.mpc_solve_time_s = mpc_runner_->solver().solution().solve_time_s;
-  info_.mpc_qp_iterations = mpc_runner_->solver().solution().qp_iterations;
+  info_.mpc_solve_time_s = mpc_runner_->lastSolveTime();
+  info_.mpc_qp_iterations = mpc_runner_->lastQpIterations();
 }
 
 LowCommand LocomotionController::locomotionTick(double t, const RobotState& state) {
@@ -217,7 +215,9 @@ LowCommand LocomotionController::locomotionTick(double t, const RobotState& stat
   info_.planned_stance = footsteps_->stance();
   if (mpc_runner_->updateDue(t)) updateMpc(t, state, body);
   const mpc::MpcSolution* solution = mpc_runner_->usableSolution(t);
-  if (solution == nullptr) {
+  // A plan older than its horizon says nothing about now (e.g. the MPC keeps failing).
+  const bool stale = solution != nullptr && t > solution->time + solution->dt * solution->forces_world.size();
+  if (solution == nullptr || stale) {
     safety_.reportMpcUnavailable();
     return LowCommand::damping(config_.safety.damping_kd);
   }

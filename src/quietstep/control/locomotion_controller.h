@@ -44,9 +44,9 @@ struct TickInfo {
 
 class LocomotionController {
  public:
+  // `mpc` decides the MPC strategy and its scheduling (control/mpc_factory.h).
   LocomotionController(ControllerConfig config, std::shared_ptr<model::RobotModel> model,
-                       std::unique_ptr<estimation::StateEstimator> estimator,
-                       std::unique_ptr<mpc::MpcSolver> mpc_solver);
+                       std::unique_ptr<estimation::StateEstimator> estimator, std::unique_ptr<mpc::MpcRunner> mpc);
   ~LocomotionController();
 
   // One control tick.

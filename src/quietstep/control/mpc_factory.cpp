@@ -3,21 +3,59 @@
 #include <stdexcept>
 
 #include "quietstep/mpc/convex_mpc.h"
+#include "quietstep/mpc/convex_mpc_sparse.h"
+#include "quietstep/mpc/nmpc.h"
 
 namespace quietstep::control {
 
-std::vector<std::string> mpcSolverNames() { return {"cmpc"}; }
+namespace {
+
+mpc::ConvexMpcWeights convexWeights(const ControllerConfig& config) {
+  mpc::ConvexMpcWeights w;
+  w.state = config.mpc.weights;
+  w.force = config.mpc.force_weight;
+  return w;
+}
+
+mpc::NmpcSettings nmpcSettings(const ControllerConfig& config) {
+  mpc::NmpcSettings s;
+  const NmpcConfig& n = config.nmpc;
+  s.weights.position = n.position;
+  s.weights.velocity = n.velocity;
+  s.weights.angular_velocity = n.angular_velocity;
+  s.weights.orientation = n.orientation;
+  s.weights.force = n.force;
+  s.sqp_iterations = n.sqp_iterations;
+  s.exact_exponential = n.exact_exponential;
+  return s;
+}
+
+std::string canonical(const std::string& name) { return name == "cmpc" ? "cmpc-fixed" : name; }
+
+}  // namespace
+
+std::vector<std::string> mpcSolverNames() { return {"cmpc-fixed", "cmpc-fast", "nmpc"}; }
 
 std::unique_ptr<mpc::MpcSolver> makeMpcSolver(const std::string& name, const ControllerConfig& config) {
-  if (name == "cmpc") {
-    mpc::ConvexMpcWeights w;
-    w.state = config.mpc.weights;
-    w.force = config.mpc.force_weight;
-    return std::make_unique<mpc::ConvexMpc>(w);
-  }
+  const std::string n = canonical(name);
+  if (n == "cmpc-fixed") return std::make_unique<mpc::ConvexMpc>(convexWeights(config));
+  if (n == "cmpc-fast") return std::make_unique<mpc::ConvexMpcSparse>(convexWeights(config));
+  if (n == "nmpc") return std::make_unique<mpc::Nmpc>(nmpcSettings(config));
   std::string known;
-  for (const auto& n : mpcSolverNames()) known += (known.empty() ? "" : ", ") + n;
+  for (const auto& k : mpcSolverNames()) known += (known.empty() ? "" : ", ") + k;
   throw std::invalid_argument("unknown controller '" + name + "' (known: " + known + ")");
+}
+
+std::unique_ptr<mpc::MpcRunner> makeMpcRunner(const std::string& name, const ControllerConfig& config,
+                                              bool realtime) {
+  auto solver = makeMpcSolver(name, config);
+  mpc::MpcRunnerConfig runner;
+  runner.schedule = canonical(name) == "cmpc-fixed" ? mpc::MpcSchedule::kFixedRate : mpc::MpcSchedule::kAsFastAsPossible;
+  runner.update_period = config.mpc.dt;
+  runner.latency = config.mpc.latency;
+  runner.latency_model = config.mpc.latency_model == "measured" ? mpc::LatencyModel::kMeasured : mpc::LatencyModel::kFixed;
+  runner.realtime = realtime;
+  return std::make_unique<mpc::MpcRunner>(std::move(solver), runner);
 }
 
 }  // namespace quietstep::control

@@ -163,6 +163,18 @@ void MujocoRobot::addExternalForce(const ExternalForce& force) {
   forces_.emplace_back(requireId(model_, mjOBJ_BODY, force.body, "body"), force);
 }
 
+ExternalForce MujocoRobot::forceAtSite(const std::string& site, const Vec3& force_world, double start,
+                                       double duration) const {
+  const int id = requireId(model_, mjOBJ_SITE, site, "site");
+  ExternalForce f;
+  f.body = mj_id2name(model_, mjOBJ_BODY, model_->site_bodyid[id]);
+  f.point_body = Vec3(model_->site_pos + 3 * id);
+  f.force_world = force_world;
+  f.start = start;
+  f.duration = duration;
+  return f;
+}
+
 void MujocoRobot::addForceField(const std::string& body, const Vec3& point_body, ForceField field) {
   fields_.push_back({requireId(model_, mjOBJ_BODY, body, "body"), point_body, std::move(field)});
 }

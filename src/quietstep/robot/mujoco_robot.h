@@ -68,6 +68,8 @@ class MujocoRobot final : public RobotInterface {
   // Advances the simulation by `duration` (a whole number of physics steps).
   void step(double duration);
   void addExternalForce(const ExternalForce& force);
+  // The body and body-frame point of a site (e.g. "harness"), to place forces on it.
+  ExternalForce forceAtSite(const std::string& site, const Vec3& force_world, double start, double duration) const;
   // A force computed every physics step, e.g. a handler's spring-damper pull.
   using ForceField = std::function<Vec3(const GroundTruth&)>;
   void addForceField(const std::string& body, const Vec3& point_body, ForceField field);

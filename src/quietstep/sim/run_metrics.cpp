@@ -57,6 +57,7 @@ void RunMetrics::finish(RunSummary& r) const {
   r.max_height_error_m = max_height_error_;
   r.horizontal_drift_m = (last_position_ - first_position_).head<2>().norm();
   r.mpc_updates = static_cast<double>(mpc_updates_);
+  r.mpc_updates_per_s = last_phase_time_ > 0.0 ? mpc_updates_ / last_phase_time_ : 0.0;
   r.mpc_solve_time_mean_ms = mpc_updates_ > 0 ? 1e3 * mpc_time_sum_ / mpc_updates_ : 0.0;
   r.mpc_solve_time_max_ms = 1e3 * mpc_time_max_;
   r.wbc_time_mean_ms = wbc_samples_ > 0 ? 1e3 * wbc_time_sum_ / wbc_samples_ : 0.0;

@@ -23,7 +23,11 @@ struct RunSummary {
   double mean_height_m = 0.0;            // trunk origin above the ground
   double max_height_error_m = 0.0;       // |height - commanded| over the window
   double horizontal_drift_m = 0.0;       // distance between start and end (stand runs)
-  double mpc_updates = 0.0;
+  double mpc_updates = 0.0;               // during the walking (or standing) phase
+  double mpc_updates_per_s = 0.0;
+  double mpc_solve_ms_median = 0.0;       // over every update of the run
+  double mpc_solve_ms_p99 = 0.0;
+  double mpc_failures = 0.0;              // failed solves (never used by the robot)
   double mpc_solve_time_mean_ms = 0.0;
   double mpc_solve_time_max_ms = 0.0;
   double wbc_time_mean_ms = 0.0;

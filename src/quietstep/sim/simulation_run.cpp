@@ -1,5 +1,6 @@
 #include "quietstep/sim/simulation_run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -34,8 +35,9 @@ std::string fallReason(const robot::GroundTruth& truth, behavior::Mode mode) {
 }
 
 control::ControllerConfig loadConfig(const RunOptions& o) {
-  return o.config_path.empty() ? control::ControllerConfig{}
-                               : control::loadControllerConfig(projectPath(o.config_path));
+  const control::ControllerConfig base =
+      o.config_path.empty() ? control::ControllerConfig{} : control::loadControllerConfig(projectPath(o.config_path));
+  return o.config_overrides.empty() ? base : control::controllerConfigFromYaml(o.config_overrides, base);
 }
 
 void validateOptions(const RunOptions& o) {
@@ -45,6 +47,24 @@ void validateOptions(const RunOptions& o) {
     throw std::runtime_error("run: --lateral-speed must be in [-1, 1] m/s");
   if (!std::isfinite(o.yaw_rate) || std::abs(o.yaw_rate) > 5.0)
     throw std::runtime_error("run: --yaw-rate must be in [-5, 5] rad/s");
+  if (!(o.drag_force >= 0.0 && o.drag_force <= 200.0)) throw std::runtime_error("run: --drag must be in [0, 200] N");
+  if (!(o.push_force >= 0.0 && o.push_force <= 1000.0)) throw std::runtime_error("run: --push must be in [0, 1000] N");
+  if (!(o.push_time >= 0.0)) throw std::runtime_error("run: --push-time must be >= 0 s");
+}
+
+// Nearest-rank percentile, p in (0, 1].
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const auto rank = static_cast<size_t>(std::ceil(p * values.size()));
+  return values[std::clamp<size_t>(rank, 1, values.size()) - 1];
+}
+
+void addSolverStatistics(const mpc::MpcRunner& runner, RunSummary& summary) {
+  const std::vector<double> times = runner.solveTimes();
+  summary.mpc_solve_ms_median = 1e3 * percentile(times, 0.5);
+  summary.mpc_solve_ms_p99 = 1e3 * percentile(times, 0.99);
+  summary.mpc_failures = runner.failures();
 }
 
 }  // namespace
@@ -72,11 +92,22 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
   auto model = std::make_shared<model::RobotModel>(model_path);
   auto estimator = std::make_unique<estimation::GroundTruthEstimator>([&robot] { return robot.groundTruth().state; });
   control::LocomotionController controller(config, model, std::move(estimator),
-                                           control::makeMpcSolver(o.controller, config));
+                                           control::makeMpcRunner(o.controller, config, o.realtime));
 
   RunTimeline timeline;
   timeline.walk_start = timeline.start_request + config.stand_up.duration + config.min_stand_time + 0.3;
   timeline.end = timeline.walk_start + o.duration;
+  if (o.drag_force > 0.0) {
+    const Vec3 drag = o.drag_force * Vec3(-std::cos(o.drag_angle), 0.0, std::sin(o.drag_angle));
+    robot.addExternalForce(robot.forceAtSite("harness", drag, timeline.walk_start, o.duration + 1.0));
+  }
+  if (o.push_force > 0.0) {
+    robot::ExternalForce push;
+    push.force_world = Vec3(0.0, o.push_force, 0.0);
+    push.start = timeline.walk_start + o.push_time;
+    push.duration = o.push_duration;
+    robot.addExternalForce(push);
+  }
   const planning::VelocityCommand command{o.speed, o.lateral_speed, o.yaw_rate};
   const double ramp = std::max(std::max(std::abs(o.speed), std::abs(o.lateral_speed)) / config.command_limits.max_accel,
                                std::abs(o.yaw_rate) / config.command_limits.max_yaw_accel);
@@ -122,6 +153,7 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
     }
   }
   metrics.finish(summary);
+  addSolverStatistics(controller.mpcRunner(), summary);
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (!o.output_dir.empty()) {
     std::ofstream json(o.output_dir + "/summary.json");

@@ -15,6 +15,7 @@ struct RunOptions {
   std::string controller = "cmpc";
   std::string scene = "flat";        // name in models/go1/scenes, or a path to an MJCF file
   std::string config_path;           // controller YAML overrides ("" = embedded defaults)
+  std::string config_overrides;      // YAML text applied after config_path (e.g. one swing time)
   std::string robot_model;           // controller's model ("" = models/go1/go1.xml)
   bool walk = true;                  // false: stand still for `duration`
   double speed = 1.0;                // m/s forward command
@@ -22,7 +23,16 @@ struct RunOptions {
   double yaw_rate = 0.0;             // rad/s
   double duration = 20.0;            // s of walking (or standing) after the start-up
   double physics_dt = 0.001;         // s
+  bool realtime = false;             // MPC on its own thread (not deterministic)
   std::vector<robot::ExternalForce> pushes;
+  // The handler's pull at the harness point during the whole walk: magnitude (N),
+  // directed backward and upward at `drag_angle` above the horizontal (the paper: 25 N, 45 deg).
+  double drag_force = 0.0;
+  double drag_angle = 0.7853981633974483;
+  // A push at the trunk COM height, sideways (+y), `push_time` s after walking starts.
+  double push_force = 0.0;     // N (the paper: 100 N)
+  double push_duration = 0.01; // s
+  double push_time = 5.0;      // s since the walk started
   std::string output_dir;            // "" = write nothing
 };
 

@@ -17,6 +17,9 @@ KinWbcResult kinematicWbc(const model::RobotModel& model, const RobotState& stat
   VecX qd_cmd = VecX::Zero(kNumDofs);
   for (const WbcTask& task : tasks) {
     const MatX J_pre = task.jacobian * N;
+    // As in Wbic::cascade: a task with no freedom left has a J_pre of pure round-off, which the
+    // (self-relative) pseudo-inverse would amplify; measure it against the task's own size.
+    if (J_pre.norm() <= pinv_tolerance * task.jacobian.norm()) continue;  // nothing left (NaN falls through)
     const MatX J_pre_pinv = pseudoInverse(J_pre, pinv_tolerance);
     dq += J_pre_pinv * (task.pos_error - task.jacobian * dq);
     qd_cmd += J_pre_pinv * (task.vel_des - task.jacobian * qd_cmd);

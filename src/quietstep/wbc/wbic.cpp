@@ -40,6 +40,12 @@ void Wbic::cascade(const model::RobotModel& model, const ContactSet& contacts, c
   }
   for (const WbcTask& task : tasks) {
     const MatX J_pre = task.jacobian * N;
+    // A task the higher priorities leave no freedom for has a J_pre of round-off size, and the
+    // pseudo-inverse's cutoff is relative to that matrix itself: it would invert the noise (gains of
+    // ~1e16) and wreck every higher-priority task. Judge J_pre against the task's own size instead.
+    const double projected_size = (J_pre * A_inv * J_pre.transpose()).norm();
+    const double task_size = (task.jacobian * A_inv * task.jacobian.transpose()).norm();
+    if (projected_size <= params_.pinv_tolerance * task_size) continue;  // nothing left (NaN falls through)
     const MatX J_pre_bar = dynamicallyConsistentInverse(J_pre, A_inv, params_.pinv_tolerance);
     qdd += J_pre_bar * (task.acc_cmd - task.jdot_qdot - task.jacobian * qdd);
     N = N * (MatX::Identity(kNumDofs, kNumDofs) - J_pre_bar * J_pre);

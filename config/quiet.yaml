@@ -1,0 +1,17 @@
+# The quiet profile (the paper's choices for flat ground), for --controller nmpc.
+# Slow stepping: trot with 0.286 s swing (24 MPC steps of 0.026 s, as the paper's hardware
+# set-up); 65 % of the swing on the descent; joint Kd 0.5 on every joint (a higher Kd made
+# more motor noise on the robot). Keys not named here keep the embedded defaults
+# (config/cmpc.yaml lists them).
+gait:
+  type: trot
+  swing_time: 0.286
+  stance_time: 0.286
+swing:
+  apex_height: 0.08
+  lift_fraction: 0.35
+mpc:
+  horizon: 24
+  dt: 0.026
+stance_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
+swing_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}

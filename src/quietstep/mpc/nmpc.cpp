@@ -1,0 +1,343 @@
+#include "quietstep/mpc/nmpc.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "quietstep/common/so3.h"
+
+namespace quietstep::mpc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kRowsPerFoot = 5;  // mu f_z -+ f_x >= 0, mu f_z -+ f_y >= 0, f_z <= f_max
+
+bool finiteState(const SrbState& s) {
+  return s.com_world.allFinite() && s.rotation.allFinite() && s.velocity_world.allFinite() && s.omega_body.allFinite();
+}
+
+bool validProblem(const MpcProblem& p) {
+  const auto n = static_cast<size_t>(p.horizon);
+  if (p.horizon < 1 || !(p.dt > 0.0) || !std::isfinite(p.time)) return false;
+  if (p.reference.size() != n || p.contacts.size() != n || p.feet_world.size() != n) return false;
+  if (!finiteState(p.x0) || !(p.params.mass > 0.0) || !p.params.inertia_body.allFinite()) return false;
+  if (!(p.params.friction_coefficient > 0.0) || !(p.params.max_normal_force > 0.0)) return false;
+  for (const auto& r : p.reference)
+    if (!finiteState(r)) return false;
+  for (const auto& feet : p.feet_world)
+    for (const Vec3& f : feet)
+      if (!f.allFinite()) return false;
+  return true;
+}
+
+// Weight-supporting vertical forces shared by the stance feet of each step.
+std::vector<Vec12> referenceForces(const MpcProblem& p) {
+  std::vector<Vec12> f(p.horizon, Vec12::Zero());
+  const double weight = -p.params.mass * p.params.gravity_world.z();
+  for (int k = 0; k < p.horizon; ++k) {
+    int stance = 0;
+    for (bool c : p.contacts[k]) stance += c ? 1 : 0;
+    if (stance == 0) continue;
+    for (Leg leg : kAllLegs)
+      if (p.contacts[k][legIndex(leg)]) f[k][footBlock(leg) + 2] = weight / stance;
+  }
+  return f;
+}
+
+}  // namespace
+
+Vec3 orientationError(const Mat3& R_ref, const Mat3& R) {
+  const Mat3 M = R_ref.transpose() * R;
+  return so3::vee(0.5 * (M - M.transpose()));
+}
+
+Mat3 orientationErrorJacobian(const Mat3& R_ref, const Mat3& R) {
+  // R <- R exp(d): M <- M (I + [d]), so de = 1/2 vee(M [d] + [d] M^T) = 1/2 (tr(M) I - M^T) d.
+  const Mat3 M = R_ref.transpose() * R;
+  return 0.5 * (M.trace() * Mat3::Identity() - M.transpose());
+}
+
+struct Nmpc::Impl {
+  NmpcSettings settings;
+  MpcProblem problem;
+  bool valid = false;
+  std::unique_ptr<SrbModel> model;
+  std::vector<Vec12> f_ref;
+
+  // The current iterate and the time grid it lives on.
+  std::vector<SrbState> x;  // N + 1
+  std::vector<Vec12> u;     // N
+  bool has_iterate = false;
+  double iterate_time = 0.0, iterate_dt = 0.0;
+  gait::ContactTable iterate_contacts;  // the contact schedule the iterate was planned for
+
+  // Linearisation, reused between calls.
+  std::vector<SrbMatrix> A, B;
+  std::vector<SrbTangent> defect;
+  qp::OcpQp qp;
+  qp::OcpSolution qp_solution;
+  qp::RiccatiIpmSolver solver;
+  std::vector<SrbState> x_trial;
+  std::vector<Vec12> u_trial;
+
+  MpcSolution solution;
+  Diagnostics diagnostics;
+
+  explicit Impl(NmpcSettings s) : settings(std::move(s)), solver(settings.qp) {}
+
+  int N() const { return problem.horizon; }
+
+  void shiftIterate();
+  void coldStart();
+  void zeroSwingForces(std::vector<Vec12>& forces) const;
+  double violation(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const;
+  double cost(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const;
+  SrbTangent stateResidual(int k, const SrbState& s) const;
+  void linearise();
+  void buildQp();
+  double descent() const;
+  bool sqpIteration();
+  void fillSolution(MpcStatus status, double seconds);
+};
+
+void Nmpc::Impl::coldStart() {
+  x.assign(N() + 1, problem.x0);
+  for (int k = 1; k <= N(); ++k) x[k] = problem.reference[k - 1];
+  u = f_ref;
+}
+
+void Nmpc::Impl::shiftIterate() {
+  // Re-sample the previous solution on the new time grid: states by geodesic
+  // interpolation between nodes, forces held per step.
+  const int n_old = static_cast<int>(u.size());
+  std::vector<SrbState> x_new(N() + 1);
+  std::vector<Vec12> u_new(N());
+  for (int k = 0; k <= N(); ++k) {
+    const double s = std::clamp((problem.time + k * problem.dt - iterate_time) / iterate_dt, 0.0, double(n_old));
+    const int i = std::min(static_cast<int>(std::floor(s)), n_old - 1);
+    const double w = s - i;
+    x_new[k] = retract(x[i], w * difference(x[i], x[i + 1]));
+    if (k == N()) break;
+    // Forces are held per step; a foot that the old plan had in swing then (or that lies
+    // beyond the old horizon) starts from its share of the weight.
+    const double t_mid = problem.time + (k + 0.5) * problem.dt;
+    const int j = static_cast<int>(std::floor((t_mid - iterate_time) / iterate_dt));
+    const bool inside = j >= 0 && j < n_old;
+    u_new[k] = u[std::clamp(j, 0, n_old - 1)];
+    for (Leg leg : kAllLegs) {
+      const bool was_stance = inside && iterate_contacts[j][legIndex(leg)];
+      if (problem.contacts[k][legIndex(leg)] && !was_stance)
+        u_new[k].segment<3>(footBlock(leg)) = f_ref[k].segment<3>(footBlock(leg));
+    }
+  }
+  x = std::move(x_new);
+  u = std::move(u_new);
+}
+
+void Nmpc::Impl::zeroSwingForces(std::vector<Vec12>& forces) const {
+  for (int k = 0; k < N(); ++k)
+    for (Leg leg : kAllLegs)
+      if (!problem.contacts[k][legIndex(leg)]) forces[k].segment<3>(footBlock(leg)).setZero();
+}
+
+double Nmpc::Impl::violation(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const {
+  double sse = 0.0;
+  for (int k = 0; k < N(); ++k)
+    sse += difference(xs[k + 1], model->step(xs[k], us[k], problem.feet_world[k], problem.dt)).squaredNorm();
+  return std::sqrt(sse);
+}
+
+SrbTangent Nmpc::Impl::stateResidual(int k, const SrbState& s) const {
+  const SrbState& ref = problem.reference[k - 1];
+  SrbTangent r;
+  r.segment<3>(kTanPos) = s.com_world - ref.com_world;
+  r.segment<3>(kTanRot) = orientationError(ref.rotation, s.rotation);
+  r.segment<3>(kTanVel) = s.velocity_world - ref.velocity_world;
+  r.segment<3>(kTanOmega) = s.omega_body - ref.omega_body;
+  return r;
+}
+
+double Nmpc::Impl::cost(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const {
+  const NmpcWeights& w = settings.weights;
+  SrbTangent W;
+  W << w.position, w.orientation, w.velocity, w.angular_velocity;
+  Vec12 Wf;
+  for (Leg leg : kAllLegs) Wf.segment<3>(footBlock(leg)) = w.force;
+  double c = 0.0;
+  for (int k = 1; k <= N(); ++k) c += stateResidual(k, xs[k]).cwiseAbs2().dot(W);
+  for (int k = 0; k < N(); ++k) c += (us[k] - f_ref[k]).cwiseAbs2().dot(Wf);
+  return c;
+}
+
+void Nmpc::Impl::linearise() {
+  A.resize(N());
+  B.resize(N());
+  defect.resize(N());
+  for (int k = 0; k < N(); ++k) {
+    model->linearize(x[k], u[k], problem.feet_world[k], problem.dt, A[k], B[k]);
+    defect[k] = difference(x[k + 1], model->step(x[k], u[k], problem.feet_world[k], problem.dt));
+  }
+}
+
+void Nmpc::Impl::buildQp() {
+  const NmpcWeights& w = settings.weights;
+  SrbTangent W;
+  W << w.position, w.orientation, w.velocity, w.angular_velocity;
+  Vec12 Wf;
+  for (Leg leg : kAllLegs) Wf.segment<3>(footBlock(leg)) = w.force;
+  const double mu = problem.params.friction_coefficient;
+  const double f_max = problem.params.max_normal_force;
+
+  qp.x0.setZero();  // x_0 is the measured state itself
+  qp.stages.resize(N() + 1);
+  for (int k = 0; k <= N(); ++k) {
+    qp::OcpStage& st = qp.stages[k];
+    // State cost (Gauss-Newton) on x_k, k >= 1: cost = r^T W r with r linear in dx.
+    st.Q.setZero();
+    st.q.setZero();
+    if (k >= 1) {
+      SrbMatrix J = SrbMatrix::Identity();
+      J.block<3, 3>(kTanRot, kTanRot) = orientationErrorJacobian(problem.reference[k - 1].rotation, x[k].rotation);
+      const SrbTangent r = stateResidual(k, x[k]);
+      st.Q = 2.0 * J.transpose() * W.asDiagonal() * J;
+      st.q = 2.0 * J.transpose() * W.cwiseProduct(r);
+    }
+    if (k == N()) {
+      st.Cx.resize(0, qp::kOcpNx);
+      st.Cu.resize(0, qp::kOcpNu);
+      st.d.resize(0);
+      continue;
+    }
+    st.A = A[k];
+    st.B = B[k];
+    st.b = defect[k];
+    st.S.setZero();
+    st.R = (2.0 * Wf).asDiagonal();
+    st.r = 2.0 * Wf.cwiseProduct(u[k] - f_ref[k]);
+    // Friction pyramid and the normal-force bound on f = u + du, stance feet only;
+    // swing feet by the zero-input convention (no B column, no constraint, r = 0).
+    int stance = 0;
+    for (bool c : problem.contacts[k]) stance += c ? 1 : 0;
+    st.Cx.setZero(kRowsPerFoot * stance, qp::kOcpNx);
+    st.Cu.setZero(kRowsPerFoot * stance, qp::kOcpNu);
+    st.d.resize(kRowsPerFoot * stance);
+    int row = 0;
+    for (Leg leg : kAllLegs) {
+      const int c = footBlock(leg);
+      if (!problem.contacts[k][legIndex(leg)]) {
+        st.B.middleCols<3>(c).setZero();
+        st.r.segment<3>(c).setZero();
+        continue;
+      }
+      Eigen::Matrix<double, kRowsPerFoot, 3> G;
+      G << -1, 0, mu, 1, 0, mu, 0, -1, mu, 0, 1, mu, 0, 0, -1;
+      Eigen::Matrix<double, kRowsPerFoot, 1> h;
+      h << 0, 0, 0, 0, -f_max;
+      st.Cu.block<kRowsPerFoot, 3>(row, c) = G;
+      st.d.segment<kRowsPerFoot>(row) = h - G * u[k].segment<3>(c);
+      row += kRowsPerFoot;
+    }
+  }
+}
+
+double Nmpc::Impl::descent() const {
+  double m = 0.0;
+  for (int k = 0; k <= N(); ++k) {
+    m += qp.stages[k].q.dot(qp_solution.x[k]);
+    if (k < N()) m += qp.stages[k].r.dot(qp_solution.u[k]);
+  }
+  return m;
+}
+
+bool Nmpc::Impl::sqpIteration() {
+  linearise();
+  buildQp();
+  const qp::QpStatus status = solver.solve(qp, qp_solution);
+  diagnostics.qp_iterations += qp_solution.iterations;
+  if (status != qp::QpStatus::kSolved) return false;
+
+  const LinePoint current{violation(x, u), cost(x, u)};
+  diagnostics.violation_before = current.violation;
+  diagnostics.cost_before = current.merit;
+  auto trial = [&](double alpha) {
+    x_trial.resize(N() + 1);
+    u_trial.resize(N());
+    for (int k = 0; k <= N(); ++k) x_trial[k] = retract(x[k], alpha * qp_solution.x[k]);
+    for (int k = 0; k < N(); ++k) u_trial[k] = u[k] + alpha * qp_solution.u[k];
+    return LinePoint{violation(x_trial, u_trial), cost(x_trial, u_trial)};
+  };
+  const LineSearchResult ls = filterLineSearch(settings.line_search, current, descent(), trial);
+  diagnostics.step_accepted = ls.accepted;
+  diagnostics.alpha = ls.alpha;
+  diagnostics.violation_after = ls.point.violation;
+  diagnostics.cost_after = ls.point.merit;
+  if (ls.accepted) {  // the accepted alpha was the last one evaluated: x_trial holds it
+    x.swap(x_trial);
+    u.swap(u_trial);
+  }
+  return true;
+}
+
+void Nmpc::Impl::fillSolution(MpcStatus status, double seconds) {
+  solution.status = status;
+  solution.time = problem.time;
+  solution.dt = problem.dt;
+  solution.solve_time_s = seconds;
+  solution.qp_iterations = diagnostics.qp_iterations;
+  if (status != MpcStatus::kOk) {
+    solution.forces_world.clear();
+    solution.predicted.clear();
+    return;
+  }
+  solution.forces_world = u;
+  solution.predicted.assign(x.begin() + 1, x.end());
+}
+
+Nmpc::Nmpc(NmpcSettings settings) : impl_(std::make_unique<Impl>(std::move(settings))) {}
+Nmpc::~Nmpc() = default;
+
+void Nmpc::setProblem(const MpcProblem& problem) {
+  Impl& m = *impl_;
+  m.problem = problem;
+  m.valid = validProblem(problem);
+  if (!m.valid) return;
+  m.model = std::make_unique<SrbModel>(problem.params, SrbModelOptions{m.settings.exact_exponential});
+  m.f_ref = referenceForces(problem);
+  if (m.has_iterate && m.x.size() >= 2) {
+    m.shiftIterate();
+  } else {
+    m.coldStart();
+  }
+  m.x[0] = problem.x0;
+  m.zeroSwingForces(m.u);
+  m.iterate_time = problem.time;
+  m.iterate_dt = problem.dt;
+  m.iterate_contacts = problem.contacts;
+  m.has_iterate = true;
+}
+
+MpcStatus Nmpc::iterate() {
+  Impl& m = *impl_;
+  const auto start = Clock::now();
+  m.diagnostics = Diagnostics{};
+  if (!m.valid) {
+    m.fillSolution(MpcStatus::kInvalidProblem, 0.0);
+    return MpcStatus::kInvalidProblem;
+  }
+  for (int i = 0; i < m.settings.sqp_iterations; ++i) {
+    if (!m.sqpIteration()) {
+      m.fillSolution(MpcStatus::kQpFailed, std::chrono::duration<double>(Clock::now() - start).count());
+      return MpcStatus::kQpFailed;
+    }
+  }
+  m.fillSolution(MpcStatus::kOk, std::chrono::duration<double>(Clock::now() - start).count());
+  return MpcStatus::kOk;
+}
+
+const MpcSolution& Nmpc::solution() const { return impl_->solution; }
+const Nmpc::Diagnostics& Nmpc::diagnostics() const { return impl_->diagnostics; }
+const std::vector<SrbState>& Nmpc::states() const { return impl_->x; }
+const std::vector<Vec12>& Nmpc::forces() const { return impl_->u; }
+
+}  // namespace quietstep::mpc

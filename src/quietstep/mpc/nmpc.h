@@ -1,0 +1,75 @@
+#pragma once
+// The SO(3) real-time-iteration SQP NMPC (the paper's controller).
+//
+// Multiple shooting on the single-rigid-body model (srb_model.h) over N steps: one
+// SQP iteration per iterate() (real-time iteration, Diehl et al. 2005) — linearise the
+// dynamics in the tangent space of SO(3), Gauss–Newton approximation of the cost,
+// linearised friction-pyramid and normal-force constraints, one stage-structured QP
+// (Riccati interior point, qp/ocp_qp.h), then the filter line search
+// (filter_line_search.h). The next problem is warm-started from this solution shifted
+// to the new time.
+//
+// Cost (paper): sum_{k=1..N} |p_k - p_ref|^2_Qp + |v_k - v_ref|^2_Qv + |w_k - w_ref|^2_Qw
+//   + |vee(1/2 (R_ref^T R_k - R_k^T R_ref))|^2_QR + sum_{k=0..N-1} |f_k - f_ref,k|^2_Qf,
+// with f_ref the weight-supporting vertical forces shared by the stance feet.
+#include <memory>
+
+#include "quietstep/mpc/filter_line_search.h"
+#include "quietstep/mpc/mpc_solver.h"
+#include "quietstep/mpc/srb_model.h"
+#include "quietstep/qp/ocp_qp.h"
+
+namespace quietstep::mpc {
+
+struct NmpcWeights {
+  Vec3 position = Vec3(20, 20, 200);
+  Vec3 velocity = Vec3(5, 5, 10);
+  Vec3 angular_velocity = Vec3(1, 1, 1);   // body frame
+  Vec3 orientation = Vec3(100, 100, 50);   // roll, pitch, yaw components of the error (body frame)
+  Vec3 force = Vec3(1e-4, 1e-4, 1e-4);     // per foot, x y z
+};
+
+struct NmpcSettings {
+  NmpcWeights weights;
+  int sqp_iterations = 1;            // per iterate() (1 = real-time iteration)
+  bool exact_exponential = false;    // orientation update: exact exp instead of 3rd-order Taylor
+  FilterLineSearchSettings line_search;
+  qp::RiccatiIpmSettings qp;
+};
+
+class Nmpc final : public MpcSolver {
+ public:
+  explicit Nmpc(NmpcSettings settings = {});
+  ~Nmpc() override;
+
+  std::string name() const override { return "nmpc"; }
+  void setProblem(const MpcProblem& problem) override;
+  MpcStatus iterate() override;
+  const MpcSolution& solution() const override;
+
+  // Diagnostics of the last iterate().
+  struct Diagnostics {
+    double violation_before = 0.0;  // dynamics defect norm at the linearisation point
+    double violation_after = 0.0;
+    double cost_before = 0.0;
+    double cost_after = 0.0;
+    double alpha = 0.0;
+    int qp_iterations = 0;
+    bool step_accepted = false;
+  };
+  const Diagnostics& diagnostics() const;
+  // The current iterate (states x_0..x_N and forces u_0..u_{N-1}).
+  const std::vector<SrbState>& states() const;
+  const std::vector<Vec12>& forces() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The paper's orientation error e = vee(1/2 (R_ref^T R - R^T R_ref)) and its Jacobian
+// with respect to dtheta for R <- R exp(dtheta): de/ddtheta = 1/2 (tr(M) I - M^T), M = R_ref^T R.
+Vec3 orientationError(const Mat3& R_ref, const Mat3& R);
+Mat3 orientationErrorJacobian(const Mat3& R_ref, const Mat3& R);
+
+}  // namespace quietstep::mpc

@@ -1,0 +1,742 @@
+// Riccati-recursion primal-dual interior-point method for the stage-structured OCP-QP (see ocp_qp.h).
+//
+// KKT system solved at every iteration (g_k = Cx_k x_k + Cu_k u_k - d_k, slacks s >= 0):
+//   r_x,k = Q x + S^T u + q + A^T pi_k - pi_{k-1} - Cx^T lambda   (k = 1..N; x_0 is fixed)
+//   r_u,k = R u + S x + r + B^T pi_k - Cu^T lambda                 (k = 0..N-1)
+//   r_b,k = A x_k + B u_k + b_k - x_{k+1}
+//   r_d   = g - s,   s o lambda = sigma mu
+// Newton step: ds = C dz + r_d and dlambda = -(r_c + lambda o ds) / s with r_c = s o lambda - sigma mu (+ the
+// Mehrotra second-order term) eliminate slacks and multipliers; what is left is an LQ problem with the stage
+// Hessian [Q S^T; S R] + C^T W C, W = diag(lambda / s), and the linear terms r + C^T (r_c / s + W r_d). One
+// backward Riccati recursion factors it (shared by predictor and corrector); the linear terms need one more
+// backward pass and a forward rollout per right-hand side.
+//
+// Inputs that nothing couples to (zero columns of B and Cu, zero rows of S, R diagonal there) are solved in
+// closed form, du_j = -r_u,j / R_jj, and the Riccati recursion runs on the remaining inputs only. The block
+// size is rounded up to 3, 6, 9 or 12 (padded with decoupled inputs, which the recursion handles exactly)
+// so that every product has a compile-time size. For a trot (two swing feet) this halves the input block.
+#include "quietstep/qp/ocp_qp.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+
+namespace quietstep::qp {
+namespace {
+
+constexpr int kNx = kOcpNx;
+constexpr int kNu = kOcpNu;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// |M - M^T| relative to max |M| above which Q or R is rejected as non-symmetric.
+constexpr double kSymmetryTol = 1e-9;
+// A Cholesky pivot L_ii^2 of H_uu below this fraction of R_ii means H_uu is singular to working precision.
+// Measured against the cost, not against diag(H_uu): the barrier terms W make some diagonal entries 1e12
+// times larger near the solution, and the pivots of the rows they dominate drop accordingly.
+constexpr double kPivotTol = 1e-14;
+// Fraction-to-the-boundary factor: slacks and multipliers keep 0.5 % of their distance to zero.
+constexpr double kBoundaryFraction = 0.995;
+// Infeasibility certificate (see Workspace::certifiesInfeasibility): no feasible point within this many
+// times the size of the current iterate.
+constexpr double kCertificateRatio = 1e6;
+// Iterations in a row with a step this short mean the method has stalled.
+constexpr double kStallStep = 1e-10;
+constexpr int kStallIterations = 3;
+// The centring target sigma mu is kept above this fraction of tol_complementarity.
+constexpr double kCentringFloor = 0.1;
+// Iterative-refinement steps on the step that is taken (the corrector; the Newton step without rows).
+constexpr int kRefinements = 1;
+
+// One non-zero of a constraint row: col < 12 is x_k[col], col >= 12 is u_k[col - 12].
+struct RowEntry {
+  int col;
+  double val;
+};
+
+template <typename Derived>
+bool isSymmetric(const Eigen::MatrixBase<Derived>& m) {
+  const double tol = kSymmetryTol * m.cwiseAbs().maxCoeff();
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < m.rows(); ++i) {
+      if (std::abs(m(i, j) - m(j, i)) > tol) return false;
+    }
+  }
+  return true;
+}
+
+// A matrix with 0 rows may have any column count (like the dense solver).
+bool rowsConsistent(const MatX& C, Eigen::Index m, Eigen::Index cols) {
+  return C.rows() == m && (m == 0 || C.cols() == cols);
+}
+
+bool validStage(const OcpStage& st, bool terminal) {
+  const Eigen::Index m = st.d.size();
+  if (!rowsConsistent(st.Cx, m, kNx)) return false;
+  if (!st.Q.allFinite() || !st.q.allFinite() || !st.d.allFinite() || !st.Cx.allFinite()) return false;
+  if (!isSymmetric(st.Q)) return false;
+  if (terminal) return true;  // A, B, b, R, S, r and Cu are unused at k = N
+  if (!rowsConsistent(st.Cu, m, kNu)) return false;
+  if (!st.A.allFinite() || !st.B.allFinite() || !st.b.allFinite() || !st.R.allFinite() ||
+      !st.S.allFinite() || !st.r.allFinite() || !st.Cu.allFinite()) {
+    return false;
+  }
+  return isSymmetric(st.R);
+}
+
+bool validProblem(const OcpQp& problem) {
+  if (problem.stages.size() < 2 || !problem.x0.allFinite()) return false;
+  const int N = problem.horizon();
+  for (int k = 0; k <= N; ++k) {
+    if (!validStage(problem.stages[k], k == N)) return false;
+  }
+  return true;
+}
+
+bool validSettings(const RiccatiIpmSettings& s) {
+  return s.max_iterations >= 0 && s.mu0 > 0.0 && std::isfinite(s.mu0) && s.regularization >= 0.0 &&
+         std::isfinite(s.regularization);
+}
+
+// Input j of a stage is decoupled when only its own diagonal cost entry sees it.
+bool isDecoupled(const OcpStage& st, int j) {
+  if (!(st.R(j, j) > 0.0)) return false;
+  if (!st.B.col(j).isZero(0.0) || !st.S.row(j).isZero(0.0)) return false;
+  if (st.Cu.rows() > 0 && !st.Cu.col(j).isZero(0.0)) return false;
+  for (int i = 0; i < kNu; ++i) {
+    if (i != j && (st.R(i, j) != 0.0 || st.R(j, i) != 0.0)) return false;
+  }
+  return true;
+}
+
+int roundUpBlock(int n) {
+  if (n <= 3) return 3;
+  if (n <= 6) return 6;
+  if (n <= 9) return 9;
+  return 12;
+}
+
+// Largest alpha in (0, 1] with v + alpha dv >= 0 (no fraction-to-the-boundary factor).
+double stepToBoundary(const VecX& v, const VecX& dv) {
+  double alpha = 1.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (dv[i] < 0.0) alpha = std::min(alpha, -v[i] / dv[i]);
+  }
+  return alpha;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------------
+// Workspace: problem structure, iterate, residuals and Riccati factors. Sized by setup(); every container
+// keeps its capacity, so a repeated problem shape allocates nothing.
+
+struct StageWork {
+  int num_rows = 0;
+  int first_row = 0;                // global index of this stage's first inequality row
+  int block = kNu;                  // size of the Riccati input block (3, 6, 9 or 12)
+  std::array<int, kNu> order{};     // order[i]: input at block position i (i < block), then the others
+  std::array<int, kNu> position{};  // input -> block position, -1 when solved in closed form
+  OcpMatXU B;                       // B, S and R permuted to block order
+  OcpMatUX S;
+  OcpMatUU R;
+  // Per iteration: Hessian with the constraint terms, Riccati factors.
+  OcpMatXX Qt;
+  OcpMatUX St;
+  OcpMatUU Rt;
+  OcpMatXX P;    // cost-to-go Hessian at x_k
+  OcpMatUX K;    // feedback du = K dx + kff (block rows)
+  OcpMatUU L;    // Cholesky factor of H_uu (lower triangle of the block)
+  OcpVecX p;     // cost-to-go gradient at x_k
+  OcpVecU kff;   // feedforward (block order)
+  OcpVecX rxt;   // linear terms of the LQ problem being solved (x; u in input order; u in block order)
+  OcpVecU rut;
+  OcpVecU rub;
+};
+
+struct IterateResiduals {
+  double stationarity = 0.0;
+  double equality = 0.0;
+  double inequality = 0.0;
+  double complementarity = 0.0;  // mean s_i lambda_i (0 without rows)
+  bool finite = true;
+  bool infeasible = false;       // the multipliers certify infeasibility
+};
+
+struct RiccatiIpmSolver::Workspace {
+  int N = 0;
+  int M = 0;  // inequality rows in total
+  std::vector<StageWork> stage;
+  std::vector<int> entry_begin;  // per global row (+1 sentinel): first entry
+  std::vector<RowEntry> entries;
+  std::vector<double> d;         // right-hand sides of all rows
+  std::vector<double> d_hat;     // d, and d - Cx_0 x0 on the rows of stage 0 (for the certificate)
+  // Iterate and directions.
+  std::vector<OcpVecX> x, pi, dx, dpi, rx, rb;
+  std::vector<OcpVecU> u, du, ru;
+  std::vector<OcpVecX> cdx, cdpi, eb;  // iterative refinement: correction and its right-hand side
+  std::vector<OcpVecU> cdu;
+  VecX s, lam, ds, dlam, ds_aff, dlam_aff, rd, rc, w, t;
+
+  bool setup(const OcpQp& problem);
+  void coldStart(const OcpQp& problem, double mu0);
+  void warmStart(const OcpQp& problem, const OcpSolution& start, double mu0);
+  void initRows(double mu0);
+  IterateResiduals residuals(const OcpQp& problem);
+  bool factorize(const OcpQp& problem, double regularization);
+  void solveDirection(const OcpQp& problem, int refinements);
+  void lqSolve(const OcpQp& problem, const std::vector<OcpVecX>& rbv, std::vector<OcpVecX>& dxv,
+               std::vector<OcpVecU>& duv, std::vector<OcpVecX>& dpiv);
+  void newtonResidual(const OcpQp& problem);
+  void rowDirection();
+  void writeSolution(OcpSolution& solution, const IterateResiduals& res, int iterations) const;
+
+  // Constraint row products on stage k (x_k, u_k).
+  double rowValue(int row, const OcpVecX& xk, const OcpVecU& uk) const;
+  void scatterRows(int k, const VecX& y, double sign, OcpVecX& gx, OcpVecU& gu) const;
+  void addRowHessian(int k);
+  void buildStage(const OcpStage& st, StageWork& sw, bool terminal);
+};
+
+bool RiccatiIpmSolver::Workspace::setup(const OcpQp& problem) {
+  N = problem.horizon();
+  stage.resize(N + 1);
+  M = 0;
+  for (int k = 0; k <= N; ++k) {
+    stage[k].first_row = M;
+    stage[k].num_rows = static_cast<int>(problem.stages[k].d.size());
+    M += stage[k].num_rows;
+  }
+  entry_begin.resize(M + 1);
+  entries.clear();
+  d.resize(M);
+  d_hat.resize(M);
+  for (int k = 0; k <= N; ++k) buildStage(problem.stages[k], stage[k], k == N);
+  entry_begin[M] = static_cast<int>(entries.size());
+  for (int i = 0; i < stage[0].num_rows; ++i) {
+    d_hat[i] = problem.stages[0].d[i] - problem.stages[0].Cx.row(i).dot(problem.x0);
+  }
+  x.resize(N + 1);
+  dx.resize(N + 1);
+  cdx.resize(N + 1);
+  cdpi.resize(N);
+  cdu.resize(N);
+  eb.resize(N);
+  rx.resize(N + 1);
+  pi.resize(N);
+  dpi.resize(N);
+  rb.resize(N);
+  u.resize(N);
+  du.resize(N);
+  ru.resize(N);
+  for (VecX* v : {&s, &lam, &ds, &dlam, &ds_aff, &dlam_aff, &rd, &rc, &w, &t}) v->resize(M);
+  return true;
+}
+
+// Sparse rows (the friction pyramid has 2 non-zeros a row), decoupled inputs and the block order.
+void RiccatiIpmSolver::Workspace::buildStage(const OcpStage& st, StageWork& sw, bool terminal) {
+  for (int i = 0; i < sw.num_rows; ++i) {
+    const int row = sw.first_row + i;
+    entry_begin[row] = static_cast<int>(entries.size());
+    d[row] = st.d[i];
+    d_hat[row] = st.d[i];
+    for (int c = 0; c < kNx; ++c) {
+      if (st.Cx(i, c) != 0.0) entries.push_back({c, st.Cx(i, c)});
+    }
+    if (terminal) continue;  // Cu_N is unused
+    for (int c = 0; c < kNu; ++c) {
+      if (st.Cu(i, c) != 0.0) entries.push_back({kNx + c, st.Cu(i, c)});
+    }
+  }
+  if (terminal) return;
+  int n_coupled = 0;
+  std::array<bool, kNu> decoupled{};
+  for (int j = 0; j < kNu; ++j) {
+    decoupled[j] = isDecoupled(st, j);
+    if (!decoupled[j]) sw.order[n_coupled++] = j;
+  }
+  int next = n_coupled;
+  for (int j = 0; j < kNu; ++j) {
+    if (decoupled[j]) sw.order[next++] = j;
+  }
+  sw.block = roundUpBlock(n_coupled);
+  for (int i = 0; i < kNu; ++i) {
+    const int j = sw.order[i];
+    sw.position[j] = i < sw.block ? i : -1;
+    sw.B.col(i) = st.B.col(j);
+    sw.S.row(i) = st.S.row(j);
+    for (int c = 0; c < kNu; ++c) sw.R(i, c) = st.R(j, sw.order[c]);
+  }
+}
+
+double RiccatiIpmSolver::Workspace::rowValue(int row, const OcpVecX& xk, const OcpVecU& uk) const {
+  double v = 0.0;
+  for (int e = entry_begin[row]; e < entry_begin[row + 1]; ++e) {
+    const RowEntry& en = entries[e];
+    v += en.val * (en.col < kNx ? xk[en.col] : uk[en.col - kNx]);
+  }
+  return v;
+}
+
+// (gx, gu) += sign * C_k^T y_k.
+void RiccatiIpmSolver::Workspace::scatterRows(int k, const VecX& y, double sign, OcpVecX& gx,
+                                               OcpVecU& gu) const {
+  const StageWork& sw = stage[k];
+  for (int row = sw.first_row; row < sw.first_row + sw.num_rows; ++row) {
+    const double yi = sign * y[row];
+    for (int e = entry_begin[row]; e < entry_begin[row + 1]; ++e) {
+      const RowEntry& en = entries[e];
+      if (en.col < kNx) {
+        gx[en.col] += en.val * yi;
+      } else {
+        gu[en.col - kNx] += en.val * yi;
+      }
+    }
+  }
+}
+
+// Qt, St, Rt += C^T W C in block order, one sparse rank-one term per row.
+void RiccatiIpmSolver::Workspace::addRowHessian(int k) {
+  StageWork& sw = stage[k];
+  for (int row = sw.first_row; row < sw.first_row + sw.num_rows; ++row) {
+    const int begin = entry_begin[row];
+    const int end = entry_begin[row + 1];
+    for (int a = begin; a < end; ++a) {
+      const double wa = w[row] * entries[a].val;
+      const int ca = entries[a].col;
+      for (int b = begin; b < end; ++b) {
+        const int cb = entries[b].col;
+        const double v = wa * entries[b].val;
+        if (ca < kNx && cb < kNx) {
+          sw.Qt(ca, cb) += v;
+        } else if (ca >= kNx && cb >= kNx) {
+          sw.Rt(sw.position[ca - kNx], sw.position[cb - kNx]) += v;
+        } else if (ca >= kNx) {
+          sw.St(sw.position[ca - kNx], cb) += v;
+        }
+      }
+    }
+  }
+}
+
+// Slacks at the constraint value where that is comfortably positive, else at sqrt(mu0); multipliers
+// lambda = mu0 / s, so that every pair starts with s lambda = mu0 (perfectly centred).
+void RiccatiIpmSolver::Workspace::initRows(double mu0) {
+  const double floor = std::sqrt(mu0);
+  for (int k = 0; k <= N; ++k) {
+    const OcpVecU uk = k < N ? u[k] : OcpVecU::Zero();
+    for (int row = stage[k].first_row; row < stage[k].first_row + stage[k].num_rows; ++row) {
+      const double g = rowValue(row, x[k], uk) - d[row];
+      s[row] = std::max(g, floor);
+      lam[row] = mu0 / s[row];
+    }
+  }
+}
+
+void RiccatiIpmSolver::Workspace::coldStart(const OcpQp& problem, double mu0) {
+  x[0] = problem.x0;
+  for (int k = 0; k < N; ++k) {
+    x[k + 1].setZero();
+    u[k].setZero();
+    pi[k].setZero();
+  }
+  initRows(mu0);
+}
+
+void RiccatiIpmSolver::Workspace::warmStart(const OcpQp& problem, const OcpSolution& start, double mu0) {
+  x[0] = problem.x0;
+  for (int k = 0; k < N; ++k) {
+    x[k + 1] = start.x[k + 1];
+    u[k] = start.u[k];
+    // Decoupled inputs start at their closed-form value, so they stay exactly there.
+    const StageWork& sw = stage[k];
+    for (int i = sw.block; i < kNu; ++i) {
+      const int j = sw.order[i];
+      u[k][j] = -problem.stages[k].r[j] / problem.stages[k].R(j, j);
+    }
+    const bool pi_ok = start.pi.size() == static_cast<size_t>(N) && start.pi[k].allFinite();
+    pi[k] = pi_ok ? start.pi[k] : OcpVecX::Zero();
+  }
+  initRows(mu0);
+}
+
+IterateResiduals RiccatiIpmSolver::Workspace::residuals(const OcpQp& problem) {
+  IterateResiduals res;
+  double homogeneous = 0.0;  // max |stationarity without the cost terms| (for the certificate)
+  double phi = 0.0;          // d_hat^T lambda + sum b^T pi + x0^T A_0^T pi_0
+  double z_norm = 0.0;       // |(x_1.., u_0..)|_1
+  for (int k = 0; k <= N; ++k) {
+    const OcpStage& st = problem.stages[k];
+    const StageWork& sw = stage[k];
+    const OcpVecU uk = k < N ? u[k] : OcpVecU::Zero();
+    for (int row = sw.first_row; row < sw.first_row + sw.num_rows; ++row) {
+      rd[row] = rowValue(row, x[k], uk) - d[row] - s[row];
+      res.inequality = std::max(res.inequality, std::abs(rd[row]));
+      phi += d_hat[row] * lam[row];
+    }
+    OcpVecX gx = OcpVecX::Zero();
+    OcpVecU gu = OcpVecU::Zero();
+    scatterRows(k, lam, -1.0, gx, gu);
+    if (k > 0) gx -= pi[k - 1];
+    if (k < N) {
+      gx.noalias() += st.A.transpose() * pi[k];
+      gu.noalias() += st.B.transpose() * pi[k];
+      rb[k].noalias() = st.A * x[k];
+      rb[k].noalias() += st.B * u[k];
+      rb[k] += st.b - x[k + 1];
+      res.equality = std::max(res.equality, rb[k].cwiseAbs().maxCoeff());
+      phi += st.b.dot(pi[k]);
+      homogeneous = std::max(homogeneous, gu.cwiseAbs().maxCoeff());
+      z_norm += u[k].lpNorm<1>();
+      ru[k] = gu + st.r;
+      ru[k].noalias() += st.R * u[k];
+      ru[k].noalias() += st.S * x[k];
+      res.stationarity = std::max(res.stationarity, ru[k].cwiseAbs().maxCoeff());
+    }
+    if (k == 0) {
+      phi += (st.A * problem.x0).dot(pi[0]);
+      continue;  // x_0 is data: no stationarity condition
+    }
+    homogeneous = std::max(homogeneous, gx.cwiseAbs().maxCoeff());
+    z_norm += x[k].lpNorm<1>();
+    rx[k] = gx + st.q;
+    rx[k].noalias() += st.Q * x[k];
+    if (k < N) rx[k].noalias() += st.S.transpose() * u[k];
+    res.stationarity = std::max(res.stationarity, rx[k].cwiseAbs().maxCoeff());
+  }
+  if (M > 0) res.complementarity = s.dot(lam) / M;
+  res.finite = std::isfinite(res.stationarity) && std::isfinite(res.equality) &&
+               std::isfinite(res.inequality) && std::isfinite(res.complementarity) && std::isfinite(phi);
+  // Farkas: for any feasible z, phi <= sum lambda^T C z - pi^T (dynamics part of z) = -z^T h, so
+  // |z|_1 >= phi / |h|_inf. A positive phi that pushes this bound far beyond the iterate proves that
+  // there is no feasible point of any reasonable size.
+  res.infeasible = res.finite && phi > 0.0 && phi > kCertificateRatio * homogeneous * (1.0 + z_norm);
+  return res;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Riccati recursion on an input block of compile-time size NA.
+
+template <int NA>
+struct BlockRiccati {
+  using VecA = Eigen::Matrix<double, NA, 1>;
+  using MatAA = Eigen::Matrix<double, NA, NA>;
+  using MatAX = Eigen::Matrix<double, NA, kNx>;
+  using MatXA = Eigen::Matrix<double, kNx, NA>;
+
+  // P_k from P_{k+1}: H_uu = R~ + B^T P B, H_ux = S~ + B^T P A, K = -H_uu^{-1} H_ux,
+  // P_k = Q~ + A^T P A + H_ux^T K. need_p is false at k = 0 (P_0 is never used).
+  static bool factor(const OcpMatXX& A, const OcpMatXX& P_next, StageWork& sw, bool need_p, double reg) {
+    const auto B = sw.B.template leftCols<NA>();
+    OcpMatXX PA;
+    PA.noalias() = P_next * A;
+    MatXA PB;
+    PB.noalias() = P_next * B;
+    MatAA H = sw.Rt.template topLeftCorner<NA, NA>();
+    H.noalias() += B.transpose() * PB;
+    H.diagonal().array() += reg;
+    MatAX Hux = sw.St.template topRows<NA>();
+    Hux.noalias() += B.transpose() * PA;
+    const Eigen::LLT<MatAA> llt(H);
+    if (llt.info() != Eigen::Success) return false;
+    const MatAA& L = llt.matrixLLT();
+    for (int i = 0; i < NA; ++i) {
+      if (!(L(i, i) * L(i, i) > kPivotTol * sw.R(i, i))) return false;
+    }
+    sw.L.template topLeftCorner<NA, NA>() = L;
+    MatAX K = llt.solve(Hux);
+    K = -K;
+    sw.K.template topRows<NA>() = K;
+    if (!need_p) return true;
+    OcpMatXX P = sw.Qt;
+    P.noalias() += A.transpose() * PA;
+    P.noalias() += Hux.transpose() * K;
+    sw.P = 0.5 * (P + P.transpose());  // P is symmetric; keep rounding from accumulating
+    return sw.P.allFinite();
+  }
+
+  // Linear terms: v = P_{k+1} r_b + p_{k+1}, h = r~_u + B^T v, kff = -H_uu^{-1} h, p_k = r~_x + A^T v + K^T h.
+  static void backward(const OcpMatXX& A, const StageWork& next, const OcpVecX& rb, StageWork& sw,
+                       bool need_p) {
+    const auto B = sw.B.template leftCols<NA>();
+    OcpVecX v = next.p;
+    v.noalias() += next.P * rb;
+    VecA h = sw.rub.template head<NA>();
+    h.noalias() += B.transpose() * v;
+    VecA y = h;
+    const auto L = sw.L.template topLeftCorner<NA, NA>();
+    L.template triangularView<Eigen::Lower>().solveInPlace(y);
+    L.transpose().template triangularView<Eigen::Upper>().solveInPlace(y);
+    sw.kff.template head<NA>() = -y;
+    if (!need_p) return;
+    sw.p = sw.rxt;
+    sw.p.noalias() += A.transpose() * v;
+    sw.p.noalias() += sw.K.template topRows<NA>().transpose() * h;
+  }
+
+  // du = K dx + kff, dx_{k+1} = A dx + B du + r_b, dpi_k = P_{k+1} dx_{k+1} + p_{k+1}.
+  static void forward(const OcpMatXX& A, const StageWork& sw, const StageWork& next, const OcpVecX& dxk,
+                      const OcpVecX& rb, OcpVecU& du_block, OcpVecX& dx_next, OcpVecX& dpi) {
+    VecA dua = sw.kff.template head<NA>();
+    dua.noalias() += sw.K.template topRows<NA>() * dxk;
+    du_block.template head<NA>() = dua;
+    dx_next = rb;
+    dx_next.noalias() += A * dxk;
+    dx_next.noalias() += sw.B.template leftCols<NA>() * dua;
+    dpi = next.p;
+    dpi.noalias() += next.P * dx_next;
+  }
+};
+
+bool RiccatiIpmSolver::Workspace::factorize(const OcpQp& problem, double regularization) {
+  for (int row = 0; row < M; ++row) w[row] = lam[row] / s[row];
+  for (int k = 0; k <= N; ++k) {
+    StageWork& sw = stage[k];
+    sw.Qt = problem.stages[k].Q;
+    if (k < N) {
+      sw.St = sw.S;
+      sw.Rt = sw.R;
+    }
+    addRowHessian(k);
+  }
+  stage[N].P = stage[N].Qt;
+  for (int k = N - 1; k >= 0; --k) {
+    const OcpMatXX& A = problem.stages[k].A;
+    const OcpMatXX& P_next = stage[k + 1].P;
+    const bool need_p = k > 0;
+    bool ok = false;
+    switch (stage[k].block) {
+      case 3: ok = BlockRiccati<3>::factor(A, P_next, stage[k], need_p, regularization); break;
+      case 6: ok = BlockRiccati<6>::factor(A, P_next, stage[k], need_p, regularization); break;
+      case 9: ok = BlockRiccati<9>::factor(A, P_next, stage[k], need_p, regularization); break;
+      default: ok = BlockRiccati<12>::factor(A, P_next, stage[k], need_p, regularization); break;
+    }
+    if (!ok) return false;
+  }
+  return true;
+}
+
+// Newton direction for the current rc (complementarity right-hand side), sharing the factorisation.
+void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, int refinements) {
+  // t = rc / s + W rd: what the eliminated rows add to the linear terms, through C^T.
+  for (int row = 0; row < M; ++row) t[row] = rc[row] / s[row] + w[row] * rd[row];
+  for (int k = 0; k <= N; ++k) {
+    StageWork& sw = stage[k];
+    sw.rxt = k > 0 ? rx[k] : OcpVecX::Zero();
+    sw.rut = k < N ? ru[k] : OcpVecU::Zero();
+    scatterRows(k, t, 1.0, sw.rxt, sw.rut);
+  }
+  lqSolve(problem, rb, dx, du, dpi);
+  rowDirection();
+  // Iterative refinement on the unreduced system. Near the solution W reaches 1e12 and more, and
+  // dlambda = -W (C dz + rd) - rc / s carries the rounding of C dz times W: eps W |dz|, which was the floor
+  // of the stationarity residual (~1e-9). The correction (dz', dpi') solves the same LQ problem for the
+  // stationarity and dynamics residuals of the step; its rows follow as ds' = C dz', dlambda' = -W ds',
+  // with a rounding error of eps W |dz'|, far smaller.
+  for (int i = 0; i < refinements; ++i) {
+    newtonResidual(problem);
+    lqSolve(problem, eb, cdx, cdu, cdpi);
+    for (int k = 0; k < N; ++k) {
+      dx[k + 1] += cdx[k + 1];
+      du[k] += cdu[k];
+      dpi[k] += cdpi[k];
+    }
+    for (int k = 0; k <= N; ++k) {
+      const OcpVecU duk = k < N ? cdu[k] : OcpVecU::Zero();
+      for (int row = stage[k].first_row; row < stage[k].first_row + stage[k].num_rows; ++row) {
+        const double dsi = rowValue(row, cdx[k], duk);
+        ds[row] += dsi;
+        dlam[row] -= w[row] * dsi;
+      }
+    }
+  }
+}
+
+// Solves the LQ problem with stage Hessians (Qt, St, Rt), linear terms (rxt, rut) and dynamics residual
+// rbv: backward pass for the linear terms of the cost-to-go, then the forward rollout.
+void RiccatiIpmSolver::Workspace::lqSolve(const OcpQp& problem, const std::vector<OcpVecX>& rbv,
+                                          std::vector<OcpVecX>& dxv, std::vector<OcpVecU>& duv,
+                                          std::vector<OcpVecX>& dpiv) {
+  stage[N].p = stage[N].rxt;
+  for (int k = N - 1; k >= 0; --k) {
+    StageWork& sw = stage[k];
+    for (int i = 0; i < kNu; ++i) sw.rub[i] = sw.rut[sw.order[i]];
+    const OcpMatXX& A = problem.stages[k].A;
+    const bool need_p = k > 0;
+    switch (sw.block) {
+      case 3: BlockRiccati<3>::backward(A, stage[k + 1], rbv[k], sw, need_p); break;
+      case 6: BlockRiccati<6>::backward(A, stage[k + 1], rbv[k], sw, need_p); break;
+      case 9: BlockRiccati<9>::backward(A, stage[k + 1], rbv[k], sw, need_p); break;
+      default: BlockRiccati<12>::backward(A, stage[k + 1], rbv[k], sw, need_p); break;
+    }
+  }
+  dxv[0].setZero();
+  for (int k = 0; k < N; ++k) {
+    const StageWork& sw = stage[k];
+    const OcpMatXX& A = problem.stages[k].A;
+    OcpVecU du_block;
+    const StageWork& next = stage[k + 1];
+    switch (sw.block) {
+      case 3: BlockRiccati<3>::forward(A, sw, next, dxv[k], rbv[k], du_block, dxv[k + 1], dpiv[k]); break;
+      case 6: BlockRiccati<6>::forward(A, sw, next, dxv[k], rbv[k], du_block, dxv[k + 1], dpiv[k]); break;
+      case 9: BlockRiccati<9>::forward(A, sw, next, dxv[k], rbv[k], du_block, dxv[k + 1], dpiv[k]); break;
+      default: BlockRiccati<12>::forward(A, sw, next, dxv[k], rbv[k], du_block, dxv[k + 1], dpiv[k]); break;
+    }
+    for (int i = 0; i < sw.block; ++i) duv[k][sw.order[i]] = du_block[i];
+    // Decoupled inputs: R_jj du_j = -r_u,j (no constraint, dynamics or cross term reaches them).
+    for (int i = sw.block; i < kNu; ++i) {
+      const int j = sw.order[i];
+      duv[k][j] = -sw.rut[j] / problem.stages[k].R(j, j);
+    }
+  }
+}
+
+// Stationarity and dynamics residuals of the Newton system at the direction (dx, du, dpi, dlambda), into
+// (rxt, rut) and eb: r_x + Q dx + S^T du + A^T dpi_k - dpi_{k-1} - Cx^T dlambda, and likewise for u and the
+// dynamics. The row equations hold by construction of ds and dlambda.
+void RiccatiIpmSolver::Workspace::newtonResidual(const OcpQp& problem) {
+  for (int k = 0; k <= N; ++k) {
+    const OcpStage& st = problem.stages[k];
+    StageWork& sw = stage[k];
+    sw.rxt = k > 0 ? rx[k] : OcpVecX::Zero();
+    sw.rut = k < N ? ru[k] : OcpVecU::Zero();
+    scatterRows(k, dlam, -1.0, sw.rxt, sw.rut);
+    if (k > 0) {
+      sw.rxt.noalias() += st.Q * dx[k];
+      sw.rxt -= dpi[k - 1];
+    }
+    if (k == N) break;
+    if (k > 0) {
+      sw.rxt.noalias() += st.A.transpose() * dpi[k];
+      sw.rxt.noalias() += st.S.transpose() * du[k];
+    }
+    sw.rut.noalias() += st.R * du[k];
+    sw.rut.noalias() += st.S * dx[k];
+    sw.rut.noalias() += st.B.transpose() * dpi[k];
+    eb[k] = rb[k] - dx[k + 1];
+    eb[k].noalias() += st.A * dx[k];
+    eb[k].noalias() += st.B * du[k];
+  }
+}
+
+// ds = C dz + rd, dlambda = -(rc + lambda ds) / s.
+void RiccatiIpmSolver::Workspace::rowDirection() {
+  for (int k = 0; k <= N; ++k) {
+    const OcpVecU duk = k < N ? du[k] : OcpVecU::Zero();
+    for (int row = stage[k].first_row; row < stage[k].first_row + stage[k].num_rows; ++row) {
+      ds[row] = rowValue(row, dx[k], duk) + rd[row];
+      dlam[row] = -(rc[row] + lam[row] * ds[row]) / s[row];
+    }
+  }
+}
+
+void RiccatiIpmSolver::Workspace::writeSolution(OcpSolution& solution, const IterateResiduals& res,
+                                                int iterations) const {
+  solution.x = x;
+  solution.u = u;
+  solution.pi = pi;
+  solution.lambda.resize(N + 1);
+  solution.slack.resize(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    solution.lambda[k] = lam.segment(stage[k].first_row, stage[k].num_rows);
+    solution.slack[k] = s.segment(stage[k].first_row, stage[k].num_rows);
+  }
+  solution.iterations = iterations;
+  solution.max_residual_stationarity = res.stationarity;
+  solution.max_residual_equality = res.equality;
+  solution.max_residual_inequality = res.inequality;
+  solution.complementarity = res.complementarity;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+
+RiccatiIpmSolver::RiccatiIpmSolver(RiccatiIpmSettings settings) : settings_(settings) {}
+
+QpStatus RiccatiIpmSolver::solve(const OcpQp& problem, OcpSolution& solution) {
+  // A copied solver shares the workspace pointer: give each copy its own on first use.
+  if (!work_ || work_.use_count() != 1) work_ = std::make_shared<Workspace>();
+  Workspace& w = *work_;
+  if (!validSettings(settings_) || !validProblem(problem)) {
+    solution = OcpSolution{};
+    solution.status = QpStatus::kInvalidProblem;
+    return solution.status;
+  }
+  w.setup(problem);
+  const int N = w.N;
+  const bool warm = settings_.warm_start && solution.x.size() == static_cast<size_t>(N + 1) &&
+                    solution.u.size() == static_cast<size_t>(N);
+  bool warm_ok = warm;
+  if (warm) {
+    for (int k = 0; k < N && warm_ok; ++k) warm_ok = solution.x[k + 1].allFinite() && solution.u[k].allFinite();
+  }
+  if (warm_ok) {
+    w.warmStart(problem, solution, settings_.mu0);
+  } else {
+    w.coldStart(problem, settings_.mu0);
+  }
+
+  QpStatus status = QpStatus::kMaxIterations;
+  IterateResiduals res;
+  int iter = 0;
+  int stalled = 0;
+  for (;; ++iter) {
+    res = w.residuals(problem);
+    if (!res.finite) {
+      status = QpStatus::kMaxIterations;
+      break;
+    }
+    if (res.stationarity <= settings_.tol_stationarity && res.equality <= settings_.tol_equality &&
+        res.inequality <= settings_.tol_inequality && res.complementarity <= settings_.tol_complementarity) {
+      status = QpStatus::kSolved;
+      break;
+    }
+    if (res.infeasible) {
+      status = QpStatus::kInfeasible;
+      break;
+    }
+    if (iter >= settings_.max_iterations || stalled >= kStallIterations) {
+      status = QpStatus::kMaxIterations;
+      break;
+    }
+    if (!w.factorize(problem, settings_.regularization)) {
+      // At the first iteration the barrier terms are moderate: H_uu not positive definite means a non-convex
+      // problem. Later it is a numerical breakdown (W ~ 1e16 when far tighter tolerances than the default
+      // are asked for) on a problem that was factorised before: keep the last iterate.
+      status = iter == 0 ? QpStatus::kInvalidProblem : QpStatus::kMaxIterations;
+      break;
+    }
+    const double mu = res.complementarity;
+    // Predictor (affine scaling): rc = s o lambda.
+    w.rc = w.s.cwiseProduct(w.lam);
+    w.solveDirection(problem, w.M > 0 ? 0 : kRefinements);
+    double alpha = 1.0;
+    if (w.M > 0) {
+      const double alpha_aff = std::min(stepToBoundary(w.s, w.ds), stepToBoundary(w.lam, w.dlam));
+      const double mu_aff = (w.s + alpha_aff * w.ds).dot(w.lam + alpha_aff * w.dlam) / w.M;
+      const double sigma = std::clamp(std::pow(mu_aff / mu, 3), 0.0, 1.0);
+      // Corrector: centring plus the second-order term of s o lambda.
+      w.ds_aff = w.ds;
+      w.dlam_aff = w.dlam;
+      w.rc = w.s.cwiseProduct(w.lam) + w.ds_aff.cwiseProduct(w.dlam_aff);
+      // Aim no lower than a tenth of the tolerance: beyond that W = lambda / s only grows (towards 1e16)
+      // and the Riccati recursion loses the accuracy that the other residuals still need.
+      w.rc.array() -= std::max(sigma * mu, kCentringFloor * settings_.tol_complementarity);
+      w.solveDirection(problem, kRefinements);
+      alpha = std::min(1.0, kBoundaryFraction * std::min(stepToBoundary(w.s, w.ds), stepToBoundary(w.lam, w.dlam)));
+    }
+    for (int k = 0; k < N; ++k) {
+      w.x[k + 1] += alpha * w.dx[k + 1];
+      w.u[k] += alpha * w.du[k];
+      w.pi[k] += alpha * w.dpi[k];
+    }
+    w.s += alpha * w.ds;
+    w.lam += alpha * w.dlam;
+    stalled = alpha < kStallStep ? stalled + 1 : 0;
+  }
+  w.writeSolution(solution, res, iter);
+  solution.status = status;
+  return status;
+}
+
+}  // namespace quietstep::qp
