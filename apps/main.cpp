@@ -1,5 +1,6 @@
 // quietstep: the command-line program. `quietstep run` with no options is the default
-// demo: a simulated Go1 stands up and trots at 1.0 m/s on flat ground for 20 s.
+// demo: a simulated Go1 stands up and trots at 1.0 m/s on flat ground for 20 s under the
+// quiet profile (SO(3) NMPC + WBIC, 0.286 s swing).
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <iostream>
 
 #include "quietstep/common/config_reader.h"
+#include "quietstep/common/paths.h"
 #include "quietstep/control/controller_config.h"
 #include "quietstep/control/mpc_factory.h"
 #include "quietstep/sim/simulation_run.h"
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
   });
 
   quietstep::sim::RunOptions options;
+  options.controller = "nmpc";
   options.output_dir = "out/run";
   bool stand = false, echo_config = false;
   std::string controllers;
@@ -51,7 +54,9 @@ int main(int argc, char** argv) {
   run->add_option("--yaw-rate", options.yaw_rate, "Yaw-rate command, rad/s")->capture_default_str();
   run->add_option("--duration", options.duration, "Seconds of walking after the start-up")->capture_default_str();
   run->add_option("--scene", options.scene, "Scene name in models/go1/scenes, or an MJCF path")->capture_default_str();
-  run->add_option("--config", options.config_path, "Controller YAML overriding the embedded defaults");
+  run->add_option("--config", options.config_path,
+                  "Controller YAML overriding the embedded defaults (default: config/quiet.yaml for nmpc, "
+                  "none for the convex MPCs)");
   run->add_option("--out", options.output_dir, "Output folder for log.csv and summary.json ('' = none)")
       ->capture_default_str();
   run->add_option("--drag", options.drag_force, "Handler drag at the harness, N (backward, 45 deg up)")
@@ -70,9 +75,11 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (options.config_path.empty() && options.controller == "nmpc") options.config_path = "config/quiet.yaml";
     if (echo_config) {
-      const auto config = options.config_path.empty() ? quietstep::control::ControllerConfig{}
-                                                      : quietstep::control::loadControllerConfig(options.config_path);
+      const auto config = options.config_path.empty()
+                              ? quietstep::control::ControllerConfig{}
+                              : quietstep::control::loadControllerConfig(quietstep::projectPath(options.config_path));
       std::cout << quietstep::control::echo(config);
       return 0;
     }

@@ -13,5 +13,8 @@ swing:
 mpc:
   horizon: 24
   dt: 0.026
+  # Lock-step latency model: a solution is used from the tick after the one that
+  # started it (a real-time MPC thread finishing within one 2 ms tick).
+  latency: 0.002
 stance_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
 swing_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}

@@ -147,3 +147,65 @@ TEST_F(ControllerSafety, EStopDamps) {
 
 }  // namespace
 }  // namespace quietstep::control
+
+namespace quietstep::control {
+namespace {
+
+// Succeeds for the first `good` updates, then fails every update (e.g. the QP never converges).
+class FailingAfter final : public mpc::MpcSolver {
+ public:
+  FailingAfter(std::unique_ptr<mpc::MpcSolver> inner, int good) : inner_(std::move(inner)), good_(good) {}
+  std::string name() const override { return "failing"; }
+  void setProblem(const mpc::MpcProblem& p) override { inner_->setProblem(p); }
+  mpc::MpcStatus iterate() override {
+    if (calls_++ < good_) return inner_->iterate();
+    failed_.status = mpc::MpcStatus::kQpFailed;
+    return failed_.status;
+  }
+  const mpc::MpcSolution& solution() const override { return calls_ <= good_ ? inner_->solution() : failed_; }
+
+ private:
+  std::unique_ptr<mpc::MpcSolver> inner_;
+  int good_, calls_ = 0;
+  mpc::MpcSolution failed_;
+};
+
+TEST(ControllerMpcFailure, FailedSolvesNeverReachTheRobotAndEndInDamping) {
+  RobotState state = standingState(0.30);
+  ControllerConfig config;
+  auto model = std::make_shared<model::RobotModel>(test::go1Model());
+  mpc::MpcRunnerConfig rc;
+  rc.schedule = mpc::MpcSchedule::kEveryTick;
+  auto runner = std::make_unique<mpc::MpcRunner>(
+      std::make_unique<FailingAfter>(makeMpcSolver("cmpc", config), 10), rc);
+  const mpc::MpcRunner* runner_view = runner.get();
+  LocomotionController controller(config, model, std::make_unique<ScriptedEstimator>(&state), std::move(runner));
+  controller.requestStart();
+  double t = 0.0;
+  auto tick = [&] {
+    SensorData s;
+    s.time = t;
+    t += 0.002;
+    return controller.tick(s);
+  };
+  while (controller.mode() != behavior::Mode::kStand) tick();
+  const double stand_start = t;
+  // The first 10 updates succeed; then every update fails. The last good plan (horizon
+  // 20 x 0.025 s = 0.5 s) keeps being used, with its forces held, until it runs out.
+  Vec12 forces_at_last_good = Vec12::Zero();
+  while (controller.mode() == behavior::Mode::kStand && t < stand_start + 2.0) {
+    tick();
+    if (runner_view->failures() == 0) forces_at_last_good = controller.info().mpc_forces_world;
+    if (runner_view->failures() > 0 && controller.mode() == behavior::Mode::kStand)
+      EXPECT_TRUE(controller.info().mpc_forces_world.allFinite());
+  }
+  EXPECT_GT(runner_view->failures(), 100);
+  EXPECT_EQ(controller.mode(), behavior::Mode::kDamping);
+  EXPECT_EQ(controller.safety().fault(), SafetyFault::kMpcFailure);
+  // Damping came when the last good plan expired: about 0.5 s after the last good update.
+  EXPECT_NEAR(t - stand_start, 10 * 0.002 + 0.5, 0.05);
+  EXPECT_GT(forces_at_last_good.norm(), 50.0);
+}
+
+}  // namespace
+}  // namespace quietstep::control

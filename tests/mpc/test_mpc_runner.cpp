@@ -3,6 +3,10 @@
 // solution becomes usable, failures, and reset().
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <thread>
+
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -314,6 +318,51 @@ TEST(MpcRunner, ExposesTheSolver) {
   h.runner->submit(problemAt(0.0));
   EXPECT_EQ(h.solver->set_problem_calls, 1);
   EXPECT_EQ(h.solver->iterate_calls, 1);
+}
+
+// Real-time mode: a dedicated thread solves the newest problem; the control loop
+// never blocks and picks the newest solution up when it is there.
+TEST(MpcRunnerRealtime, SolvesOnItsThreadAndHandsOverTimeStampedSolutions) {
+  std::atomic<int> calls{0};
+  MpcRunnerConfig config;
+  config.schedule = MpcSchedule::kAsFastAsPossible;
+  config.realtime = true;
+  auto solver = std::make_unique<FakeSolver>([&](int call) {
+    calls = call + 1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return call == 1 ? MpcStatus::kQpFailed : MpcStatus::kOk;
+  });
+  MpcRunner runner(std::move(solver), config);
+  EXPECT_TRUE(runner.updateDue(0.0));
+  EXPECT_EQ(runner.submit(problemAt(0.0)), MpcStatus::kNotSolved);  // handed over, not solved here
+  EXPECT_EQ(runner.usableSolution(0.0), nullptr);
+  // While the thread is busy no new update is due (as fast as possible = when done).
+  EXPECT_FALSE(runner.updateDue(0.001));
+  const MpcSolution* s = nullptr;
+  for (int i = 0; i < 200 && s == nullptr; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    s = runner.usableSolution(0.01);
+  }
+  ASSERT_NE(s, nullptr);
+  EXPECT_DOUBLE_EQ(s->time, 0.0);  // time-stamped with its problem
+  // The second solve fails: it is counted and the first solution stays in use.
+  for (int i = 0; i < 200 && !runner.updateDue(0.02); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  runner.submit(problemAt(0.02));
+  for (int i = 0; i < 200 && runner.failures() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(runner.failures(), 1);
+  s = runner.usableSolution(0.03);
+  ASSERT_NE(s, nullptr);
+  EXPECT_DOUBLE_EQ(s->time, 0.0);
+  // A third, good solve replaces it.
+  for (int i = 0; i < 200 && !runner.updateDue(0.04); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  runner.submit(problemAt(0.04));
+  for (int i = 0; i < 200 && (s = runner.usableSolution(0.05))->time < 0.04; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_DOUBLE_EQ(s->time, 0.04);
+  EXPECT_EQ(runner.updates(), 3);
+  // reset() forgets it; the destructor joins the thread (no hang).
+  runner.reset();
+  EXPECT_EQ(runner.usableSolution(0.06), nullptr);
 }
 
 }  // namespace

@@ -303,13 +303,18 @@ void expectFilled(const OcpQp& qp, const OcpSolution& sol) {
 }
 
 // Agreement with the dense solution to 1e-6 needs a smaller barrier parameter than the default 1e-8: the
-// solution of the barrier problem is biased by ~mu / s on the inactive rows, and the SRB force directions
-// have a reduced Hessian as small as R = 1e-4.
-RiccatiIpmSettings tightSettings() {
+// solution of the barrier problem is biased by ~lambda_i = mu / s_i on the inactive rows (and the mean
+// s lambda that the tolerance bounds lets single pairs lag far behind), and the SRB force directions have a
+// reduced Hessian as small as R = 1e-4. With the default tolerances the SRB forces are off by up to ~0.03 N.
+RiccatiIpmSettings tightSettings(double tol_complementarity = 1e-12) {
   RiccatiIpmSettings s;
-  s.tol_complementarity = 1e-12;
+  s.tol_complementarity = tol_complementarity;
   return s;
 }
+
+// The SRB problems with a redundant f_z >= 0 row are degenerate at unloaded feet, where the barrier bias
+// falls only like sqrt(mu): they need mean s lambda <= 1e-14 for 1e-6 (without state rows W stays benign).
+RiccatiIpmSettings srbSettings() { return tightSettings(1e-14); }
 
 // ---------------------------------------------------------------------------------------------------------
 // (1) + (2): random feasible OCP-QPs against the condensed dense solution, and their KKT conditions.
@@ -803,7 +808,7 @@ TEST_P(SrbOcp, MatchesDenseSolutionWithExactZeroSwingForces) {
   const OcpQp qp = srbProblem(spec, rng);
   const DenseReference ref = solveCondensed(qp);
   ASSERT_EQ(ref.status, QpStatus::kSolved);
-  RiccatiIpmSolver solver(tightSettings());
+  RiccatiIpmSolver solver(srbSettings());
   OcpSolution sol;
   ASSERT_EQ(solver.solve(qp, sol), QpStatus::kSolved);
   EXPECT_LT(maxDifference(sol, ref), 1e-6);
@@ -817,7 +822,7 @@ TEST_P(SrbOcp, MatchesDenseSolutionWithExactZeroSwingForces) {
   EXPECT_GT(active, 0);
 
   // Warm start from a solution whose swing forces are not zero: they still come out exactly zero.
-  RiccatiIpmSettings warm_settings = tightSettings();
+  RiccatiIpmSettings warm_settings = srbSettings();
   warm_settings.warm_start = true;
   RiccatiIpmSolver warm_solver(warm_settings);
   OcpSolution warm = sol;
@@ -834,13 +839,13 @@ TEST(RiccatiIpm, SrbWarmStartAfterSmallStateChangeTakesFewerIterations) {
   SrbSpec spec;
   spec.horizon = 24;
   OcpQp qp = srbProblem(spec, rng);
-  RiccatiIpmSolver solver(tightSettings());
+  RiccatiIpmSolver solver(srbSettings());
   OcpSolution previous;
   ASSERT_EQ(solver.solve(qp, previous), QpStatus::kSolved);
   qp.x0 += 0.005 * randomFixed<12, 1>(rng);
   OcpSolution cold;
   ASSERT_EQ(solver.solve(qp, cold), QpStatus::kSolved);
-  RiccatiIpmSettings warm_settings = tightSettings();
+  RiccatiIpmSettings warm_settings = srbSettings();
   warm_settings.warm_start = true;
   RiccatiIpmSolver warm_solver(warm_settings);
   OcpSolution warm = previous;

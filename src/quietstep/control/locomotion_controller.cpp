@@ -19,6 +19,7 @@ using Clock = std::chrono::steady_clock;
 constexpr double kPassiveDamping = 0.5;         // N m s/rad while lying passive
 constexpr double kMaxPositionLead = 0.10;       // m, desired xy kept this close to the measured
 constexpr double kMaxYawLead = 0.25;            // rad, desired yaw kept this close to the measured
+constexpr double kMpcStartupGrace = 0.05;       // s to wait for the first MPC plan of a mode
 
 gait::GaitSchedule walkingGait(const GaitConfig& g) {
   if (g.type == "walk") return gait::GaitSchedule::walk(g.swing_time);
@@ -218,6 +219,9 @@ LowCommand LocomotionController::locomotionTick(double t, const RobotState& stat
   // A plan older than its horizon says nothing about now (e.g. the MPC keeps failing).
   const bool stale = solution != nullptr && t > solution->time + solution->dt * solution->forces_world.size();
   if (solution == nullptr || stale) {
+    // The first plan of a mode may still be in flight (latency, real-time thread):
+    // hold the previous command briefly; past that, the MPC has failed.
+    if (!stale && t - fsm_.modeStartTime() < kMpcStartupGrace) return last_command_;
     safety_.reportMpcUnavailable();
     return LowCommand::damping(config_.safety.damping_kd);
   }

@@ -10,6 +10,11 @@ namespace quietstep::mpc {
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kNx = qp::kOcpNx;  // the 12 physical states; the constant 13th becomes the offset b
+qp::RiccatiIpmSettings sparseSettings() {
+  qp::RiccatiIpmSettings s;
+  s.max_iterations = 100;
+  return s;
+}
 }  // namespace
 
 struct ConvexMpcSparse::Impl {
@@ -19,7 +24,7 @@ struct ConvexMpcSparse::Impl {
   cmpc::LinearModel model;
   qp::OcpQp qp;
   qp::OcpSolution qp_solution;
-  qp::RiccatiIpmSolver solver;
+  qp::RiccatiIpmSolver solver{sparseSettings()};
   MpcSolution solution;
 
   void buildQp();

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "quietstep/common/paths.h"
 #include "quietstep/common/so3.h"
@@ -135,6 +136,9 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
     const LowCommand cmd = controller.tick(sensors);
     robot.write(cmd);
     robot.step(dt);
+    // Real-time mode: the simulated robot keeps wall-clock time, so the MPC thread
+    // races the 500 Hz loop as on hardware.
+    if (o.realtime) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(t + dt));
 
     const robot::GroundTruth truth = robot.groundTruth();
     const TickSample sample{t, t - timeline.walk_start, &truth, &sensors, &controller.info(), &cmd};

@@ -23,7 +23,7 @@ struct RunOptions {
   double yaw_rate = 0.0;             // rad/s
   double duration = 20.0;            // s of walking (or standing) after the start-up
   double physics_dt = 0.001;         // s
-  bool realtime = false;             // MPC on its own thread (not deterministic)
+  bool realtime = false;             // MPC on its own thread, simulation paced to wall time (not deterministic)
   std::vector<robot::ExternalForce> pushes;
   // The handler's pull at the harness point during the whole walk: magnitude (N),
   // directed backward and upward at `drag_angle` above the horizontal (the paper: 25 N, 45 deg).
