@@ -52,7 +52,7 @@ struct NmpcConfig {
   Vec3 position = Vec3(20, 20, 200);
   Vec3 velocity = Vec3(5, 5, 10);
   Vec3 angular_velocity = Vec3(1, 1, 1);
-  Vec3 orientation = Vec3(100, 100, 50);
+  Vec3 orientation = Vec3(300, 300, 100);
   Vec3 force = Vec3(1e-4, 1e-4, 1e-4);
   int sqp_iterations = 1;
   bool exact_exponential = false;

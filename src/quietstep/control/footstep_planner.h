@@ -61,7 +61,8 @@ class FootstepPlanner {
   bool earlyContact(Leg leg) const { return early_contact_[legIndex(leg)]; }
   double gaitTime(double t) const { return t - gait_start_; }
 
-  // Contact table and foot positions for steps k = 0..N-1 of dt from time t.
+  // Contact table (stance at the middle of each step) and foot positions for steps
+  // k = 0..N-1 of dt from time t.
   void predictHorizon(double t, int horizon, double dt, const BodyMotion& body, gait::ContactTable& contacts,
                       std::vector<std::array<Vec3, kNumLegs>>& feet) const;
 

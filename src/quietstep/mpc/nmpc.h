@@ -25,7 +25,7 @@ struct NmpcWeights {
   Vec3 position = Vec3(20, 20, 200);
   Vec3 velocity = Vec3(5, 5, 10);
   Vec3 angular_velocity = Vec3(1, 1, 1);   // body frame
-  Vec3 orientation = Vec3(100, 100, 50);   // roll, pitch, yaw components of the error (body frame)
+  Vec3 orientation = Vec3(300, 300, 100);  // roll, pitch, yaw components of the error (body frame)
   Vec3 force = Vec3(1e-4, 1e-4, 1e-4);     // per foot, x y z
 };
 

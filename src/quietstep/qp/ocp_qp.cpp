@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include <Eigen/Cholesky>
@@ -46,8 +47,11 @@ constexpr double kStallStep = 1e-10;
 constexpr int kStallIterations = 3;
 // The centring target sigma mu is kept above this fraction of tol_complementarity.
 constexpr double kCentringFloor = 0.1;
-// Iterative-refinement steps on the step that is taken (the corrector; the Newton step without rows).
+// Iterative-refinement steps on the step that is taken (the corrector; the Newton step without rows), once
+// some W = lambda / s exceeds kRefineWeight: the rounding error it fixes is ~eps W |dz| (see solveDirection),
+// and below that weight it is under 1e-10 |dz|; without rows (W = 0) there is no need either.
 constexpr int kRefinements = 1;
+constexpr double kRefineWeight = 1e6;
 
 // One non-zero of a constraint row: col < 12 is x_k[col], col >= 12 is u_k[col - 12].
 struct RowEntry {
@@ -117,6 +121,48 @@ int roundUpBlock(int n) {
   return 12;
 }
 
+// Non-zeros of a 12 x 12 matrix (A, or B in block order), column by column. The products with A or B on
+// the right are column axpys, one per non-zero: the SRB linearisation has ~30-60 % non-zeros in A and ~4 per
+// stance-force column of B, and even for a dense matrix this form beats Eigen's blocked product at these
+// sizes (206 vs 248 ns for 12 x 12 x 12 with SSE2, 106 vs 146 ns for 12 x 6 x 12).
+struct SparsePattern {
+  int nnz = 0;
+  std::array<std::uint8_t, kNx * kNx> row{}, col{};
+  std::array<double, kNx * kNx> val{};
+};
+
+template <typename Derived>
+void buildPattern(const Eigen::MatrixBase<Derived>& m, SparsePattern& pattern) {
+  pattern.nnz = 0;
+  for (int j = 0; j < m.cols(); ++j) {
+    for (int i = 0; i < m.rows(); ++i) {
+      if (m(i, j) == 0.0) continue;
+      pattern.row[pattern.nnz] = static_cast<std::uint8_t>(i);
+      pattern.col[pattern.nnz] = static_cast<std::uint8_t>(j);
+      pattern.val[pattern.nnz] = m(i, j);
+      ++pattern.nnz;
+    }
+  }
+}
+
+// out += X S, one column axpy per non-zero of S.
+template <typename DerivedX, typename DerivedOut>
+void addSparseProduct(const Eigen::MatrixBase<DerivedX>& X, const SparsePattern& S,
+                      Eigen::MatrixBase<DerivedOut>& out) {
+  for (int e = 0; e < S.nnz; ++e) out.col(S.col[e]) += X.col(S.row[e]) * S.val[e];
+}
+
+// y += S x and y += S^T x.
+template <typename DerivedX, typename DerivedY>
+void addTimes(const SparsePattern& S, const Eigen::MatrixBase<DerivedX>& x, Eigen::MatrixBase<DerivedY>& y) {
+  for (int e = 0; e < S.nnz; ++e) y[S.row[e]] += S.val[e] * x[S.col[e]];
+}
+template <typename DerivedX, typename DerivedY>
+void addTransposeTimes(const SparsePattern& S, const Eigen::MatrixBase<DerivedX>& x,
+                       Eigen::MatrixBase<DerivedY>& y) {
+  for (int e = 0; e < S.nnz; ++e) y[S.col[e]] += S.val[e] * x[S.row[e]];
+}
+
 // Largest alpha in (0, 1] with v + alpha dv >= 0 (no fraction-to-the-boundary factor).
 double stepToBoundary(const VecX& v, const VecX& dv) {
   double alpha = 1.0;
@@ -141,15 +187,18 @@ struct StageWork {
   OcpMatXU B;                       // B, S and R permuted to block order
   OcpMatUX S;
   OcpMatUU R;
+  SparsePattern A_pattern;          // of A
+  SparsePattern B_pattern;          // of the block columns of B (block order)
+  SparsePattern Bo_pattern, Q_pattern, R_pattern, S_pattern;  // of B, Q, R, S (input order), for residuals
   // Per iteration: Hessian with the constraint terms, Riccati factors.
   OcpMatXX Qt;
   OcpMatUX St;
   OcpMatUU Rt;
   OcpMatXX P;    // cost-to-go Hessian at x_k
-  OcpMatUX K;    // feedback du = K dx + kff (block rows)
   OcpMatUU L;    // Cholesky factor of H_uu (lower triangle of the block)
+  OcpMatXU Yt;   // (L^{-1} H_ux)^T (block columns); the feedback gain is K = -L^{-T} Yt^T
   OcpVecX p;     // cost-to-go gradient at x_k
-  OcpVecU kff;   // feedforward (block order)
+  OcpVecU l;     // L^{-1} h_u (block order); the feedforward is -L^{-T} l
   OcpVecX rxt;   // linear terms of the LQ problem being solved (x; u in input order; u in block order)
   OcpVecU rut;
   OcpVecU rub;
@@ -178,6 +227,7 @@ struct RiccatiIpmSolver::Workspace {
   std::vector<OcpVecX> cdx, cdpi, eb;  // iterative refinement: correction and its right-hand side
   std::vector<OcpVecU> cdu;
   VecX s, lam, ds, dlam, ds_aff, dlam_aff, rd, rc, w, t;
+  double w_max = 0.0;  // max lambda_i / s_i of the current factorisation
 
   bool setup(const OcpQp& problem);
   void coldStart(const OcpQp& problem, double mu0);
@@ -185,8 +235,9 @@ struct RiccatiIpmSolver::Workspace {
   void initRows(double mu0);
   IterateResiduals residuals(const OcpQp& problem);
   bool factorize(const OcpQp& problem, double regularization);
-  void solveDirection(const OcpQp& problem, int refinements);
-  void lqSolve(const OcpQp& problem, const std::vector<OcpVecX>& rbv, std::vector<OcpVecX>& dxv,
+  // with_pi false: only (dx, du, ds, dlambda), enough for the predictor.
+  void solveDirection(const OcpQp& problem, bool with_pi, int refinements);
+  void lqSolve(const OcpQp& problem, const std::vector<OcpVecX>& rbv, bool with_pi, std::vector<OcpVecX>& dxv,
                std::vector<OcpVecU>& duv, std::vector<OcpVecX>& dpiv);
   void newtonResidual(const OcpQp& problem);
   void rowDirection();
@@ -268,6 +319,11 @@ void RiccatiIpmSolver::Workspace::buildStage(const OcpStage& st, StageWork& sw, 
     sw.S.row(i) = st.S.row(j);
     for (int c = 0; c < kNu; ++c) sw.R(i, c) = st.R(j, sw.order[c]);
   }
+  buildPattern(st.A, sw.A_pattern);
+  buildPattern(sw.B.leftCols(sw.block), sw.B_pattern);
+  buildPattern(st.B, sw.Bo_pattern);
+  buildPattern(st.R, sw.R_pattern);
+  buildPattern(st.S, sw.S_pattern);
 }
 
 double RiccatiIpmSolver::Workspace::rowValue(int row, const OcpVecX& xk, const OcpVecU& uk) const {
@@ -380,18 +436,18 @@ IterateResiduals RiccatiIpmSolver::Workspace::residuals(const OcpQp& problem) {
     scatterRows(k, lam, -1.0, gx, gu);
     if (k > 0) gx -= pi[k - 1];
     if (k < N) {
-      gx.noalias() += st.A.transpose() * pi[k];
-      gu.noalias() += st.B.transpose() * pi[k];
-      rb[k].noalias() = st.A * x[k];
-      rb[k].noalias() += st.B * u[k];
-      rb[k] += st.b - x[k + 1];
+      addTransposeTimes(sw.A_pattern, pi[k], gx);
+      addTransposeTimes(sw.Bo_pattern, pi[k], gu);
+      rb[k] = st.b - x[k + 1];
+      addTimes(sw.A_pattern, x[k], rb[k]);
+      addTimes(sw.Bo_pattern, u[k], rb[k]);
       res.equality = std::max(res.equality, rb[k].cwiseAbs().maxCoeff());
       phi += st.b.dot(pi[k]);
       homogeneous = std::max(homogeneous, gu.cwiseAbs().maxCoeff());
       z_norm += u[k].lpNorm<1>();
       ru[k] = gu + st.r;
-      ru[k].noalias() += st.R * u[k];
-      ru[k].noalias() += st.S * x[k];
+      addTimes(sw.R_pattern, u[k], ru[k]);
+      addTimes(sw.S_pattern, x[k], ru[k]);
       res.stationarity = std::max(res.stationarity, ru[k].cwiseAbs().maxCoeff());
     }
     if (k == 0) {
@@ -401,8 +457,8 @@ IterateResiduals RiccatiIpmSolver::Workspace::residuals(const OcpQp& problem) {
     homogeneous = std::max(homogeneous, gx.cwiseAbs().maxCoeff());
     z_norm += x[k].lpNorm<1>();
     rx[k] = gx + st.q;
-    rx[k].noalias() += st.Q * x[k];
-    if (k < N) rx[k].noalias() += st.S.transpose() * u[k];
+    addTimes(sw.Q_pattern, x[k], rx[k]);
+    if (k < N) addTransposeTimes(sw.S_pattern, u[k], rx[k]);
     res.stationarity = std::max(res.stationarity, rx[k].cwiseAbs().maxCoeff());
   }
   if (M > 0) res.complementarity = s.dot(lam) / M;
@@ -425,19 +481,23 @@ struct BlockRiccati {
   using MatAX = Eigen::Matrix<double, NA, kNx>;
   using MatXA = Eigen::Matrix<double, kNx, NA>;
 
-  // P_k from P_{k+1}: H_uu = R~ + B^T P B, H_ux = S~ + B^T P A, K = -H_uu^{-1} H_ux,
-  // P_k = Q~ + A^T P A + H_ux^T K. need_p is false at k = 0 (P_0 is never used).
-  static bool factor(const OcpMatXX& A, const OcpMatXX& P_next, StageWork& sw, bool need_p, double reg) {
-    const auto B = sw.B.template leftCols<NA>();
-    OcpMatXX PA;
-    PA.noalias() = P_next * A;
-    MatXA PB;
-    PB.noalias() = P_next * B;
+  // P_k from P_{k+1}: H_uu = R~ + B^T P B = L L^T, H_ux = S~ + B^T P A, Y = L^{-1} H_ux and
+  // P_k = Q~ + A^T P A - Y^T Y (= Q~ + A^T P A + H_ux^T K with K = -H_uu^{-1} H_ux = -L^{-T} Y). Y is kept
+  // transposed (Yt, 12 x NA) so that the triangular solve and Y^T Y run on contiguous columns. Since P is
+  // symmetric, B^T P B = (P B)^T B, A^T P B = (P A)^T B and A^T P A = (P A)^T A: A or B is always the right
+  // factor and its zeros are skipped. need_p is false at k = 0 (P_0 is never used).
+  static bool factor(const OcpMatXX& P_next, StageWork& sw, bool need_p, double reg) {
+    OcpMatXX PA = OcpMatXX::Zero();
+    addSparseProduct(P_next, sw.A_pattern, PA);
+    MatXA PB = MatXA::Zero();
+    addSparseProduct(P_next, sw.B_pattern, PB);
+    const MatAX PBt = PB.transpose();
+    const OcpMatXX PAt = PA.transpose();
     MatAA H = sw.Rt.template topLeftCorner<NA, NA>();
-    H.noalias() += B.transpose() * PB;
+    addSparseProduct(PBt, sw.B_pattern, H);
     H.diagonal().array() += reg;
-    MatAX Hux = sw.St.template topRows<NA>();
-    Hux.noalias() += B.transpose() * PA;
+    MatXA Yt = sw.St.template topRows<NA>().transpose();
+    addSparseProduct(PAt, sw.B_pattern, Yt);  // H_ux^T
     const Eigen::LLT<MatAA> llt(H);
     if (llt.info() != Eigen::Success) return false;
     const MatAA& L = llt.matrixLLT();
@@ -445,52 +505,56 @@ struct BlockRiccati {
       if (!(L(i, i) * L(i, i) > kPivotTol * sw.R(i, i))) return false;
     }
     sw.L.template topLeftCorner<NA, NA>() = L;
-    MatAX K = llt.solve(Hux);
-    K = -K;
-    sw.K.template topRows<NA>() = K;
+    // Yt L^T = H_ux^T, column by column.
+    for (int i = 0; i < NA; ++i) {
+      for (int k = 0; k < i; ++k) Yt.col(i) -= L(i, k) * Yt.col(k);
+      Yt.col(i) /= L(i, i);
+    }
+    sw.Yt.template leftCols<NA>() = Yt;
     if (!need_p) return true;
     OcpMatXX P = sw.Qt;
-    P.noalias() += A.transpose() * PA;
-    P.noalias() += Hux.transpose() * K;
+    addSparseProduct(PAt, sw.A_pattern, P);
+    for (int j = 0; j < kNx; ++j) {
+      for (int i = 0; i < NA; ++i) P.col(j) -= Yt.col(i) * Yt(j, i);
+    }
     sw.P = 0.5 * (P + P.transpose());  // P is symmetric; keep rounding from accumulating
     return sw.P.allFinite();
   }
 
-  // Linear terms: v = P_{k+1} r_b + p_{k+1}, h = r~_u + B^T v, kff = -H_uu^{-1} h, p_k = r~_x + A^T v + K^T h.
-  static void backward(const OcpMatXX& A, const StageWork& next, const OcpVecX& rb, StageWork& sw,
-                       bool need_p) {
-    const auto B = sw.B.template leftCols<NA>();
+  // Linear terms: v = P_{k+1} r_b + p_{k+1}, h = r~_u + B^T v, l = L^{-1} h, p_k = r~_x + A^T v - Y^T l.
+  static void backward(const StageWork& next, const OcpVecX& rb, StageWork& sw, bool need_p) {
     OcpVecX v = next.p;
-    v.noalias() += next.P * rb;
-    VecA h = sw.rub.template head<NA>();
-    h.noalias() += B.transpose() * v;
-    VecA y = h;
-    const auto L = sw.L.template topLeftCorner<NA, NA>();
-    L.template triangularView<Eigen::Lower>().solveInPlace(y);
-    L.transpose().template triangularView<Eigen::Upper>().solveInPlace(y);
-    sw.kff.template head<NA>() = -y;
+    v += next.P.lazyProduct(rb);
+    VecA l = sw.rub.template head<NA>();
+    addTransposeTimes(sw.B_pattern, v, l);
+    sw.L.template topLeftCorner<NA, NA>().template triangularView<Eigen::Lower>().solveInPlace(l);
+    sw.l.template head<NA>() = l;
     if (!need_p) return;
     sw.p = sw.rxt;
-    sw.p.noalias() += A.transpose() * v;
-    sw.p.noalias() += sw.K.template topRows<NA>().transpose() * h;
+    addTransposeTimes(sw.A_pattern, v, sw.p);
+    sw.p -= sw.Yt.template leftCols<NA>().lazyProduct(l);
   }
 
-  // du = K dx + kff, dx_{k+1} = A dx + B du + r_b, dpi_k = P_{k+1} dx_{k+1} + p_{k+1}.
-  static void forward(const OcpMatXX& A, const StageWork& sw, const StageWork& next, const OcpVecX& dxk,
-                      const OcpVecX& rb, OcpVecU& du_block, OcpVecX& dx_next, OcpVecX& dpi) {
-    VecA dua = sw.kff.template head<NA>();
-    dua.noalias() += sw.K.template topRows<NA>() * dxk;
+  // du = -L^{-T} (Y dx + l), dx_{k+1} = A dx + B du + r_b, and (with_pi) dpi_k = P_{k+1} dx_{k+1} + p_{k+1}.
+  static void forward(const StageWork& sw, const StageWork& next, const OcpVecX& dxk, const OcpVecX& rb,
+                      bool with_pi, OcpVecU& du_block, OcpVecX& dx_next, OcpVecX& dpi) {
+    VecA dua = sw.l.template head<NA>();
+    dua += sw.Yt.template leftCols<NA>().transpose().lazyProduct(dxk);
+    sw.L.template topLeftCorner<NA, NA>().transpose().template triangularView<Eigen::Upper>().solveInPlace(dua);
+    dua = -dua;
     du_block.template head<NA>() = dua;
     dx_next = rb;
-    dx_next.noalias() += A * dxk;
-    dx_next.noalias() += sw.B.template leftCols<NA>() * dua;
+    addTimes(sw.A_pattern, dxk, dx_next);
+    addTimes(sw.B_pattern, dua, dx_next);
+    if (!with_pi) return;
     dpi = next.p;
-    dpi.noalias() += next.P * dx_next;
+    dpi += next.P.lazyProduct(dx_next);
   }
 };
 
 bool RiccatiIpmSolver::Workspace::factorize(const OcpQp& problem, double regularization) {
   for (int row = 0; row < M; ++row) w[row] = lam[row] / s[row];
+  w_max = M > 0 ? w.maxCoeff() : 0.0;
   for (int k = 0; k <= N; ++k) {
     StageWork& sw = stage[k];
     sw.Qt = problem.stages[k].Q;
@@ -502,15 +566,14 @@ bool RiccatiIpmSolver::Workspace::factorize(const OcpQp& problem, double regular
   }
   stage[N].P = stage[N].Qt;
   for (int k = N - 1; k >= 0; --k) {
-    const OcpMatXX& A = problem.stages[k].A;
     const OcpMatXX& P_next = stage[k + 1].P;
     const bool need_p = k > 0;
     bool ok = false;
     switch (stage[k].block) {
-      case 3: ok = BlockRiccati<3>::factor(A, P_next, stage[k], need_p, regularization); break;
-      case 6: ok = BlockRiccati<6>::factor(A, P_next, stage[k], need_p, regularization); break;
-      case 9: ok = BlockRiccati<9>::factor(A, P_next, stage[k], need_p, regularization); break;
-      default: ok = BlockRiccati<12>::factor(A, P_next, stage[k], need_p, regularization); break;
+      case 3: ok = BlockRiccati<3>::factor(P_next, stage[k], need_p, regularization); break;
+      case 6: ok = BlockRiccati<6>::factor(P_next, stage[k], need_p, regularization); break;
+      case 9: ok = BlockRiccati<9>::factor(P_next, stage[k], need_p, regularization); break;
+      default: ok = BlockRiccati<12>::factor(P_next, stage[k], need_p, regularization); break;
     }
     if (!ok) return false;
   }
@@ -518,7 +581,8 @@ bool RiccatiIpmSolver::Workspace::factorize(const OcpQp& problem, double regular
 }
 
 // Newton direction for the current rc (complementarity right-hand side), sharing the factorisation.
-void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, int refinements) {
+// Refinement needs the full direction (dpi included).
+void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, bool with_pi, int refinements) {
   // t = rc / s + W rd: what the eliminated rows add to the linear terms, through C^T.
   for (int row = 0; row < M; ++row) t[row] = rc[row] / s[row] + w[row] * rd[row];
   for (int k = 0; k <= N; ++k) {
@@ -527,7 +591,7 @@ void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, int refin
     sw.rut = k < N ? ru[k] : OcpVecU::Zero();
     scatterRows(k, t, 1.0, sw.rxt, sw.rut);
   }
-  lqSolve(problem, rb, dx, du, dpi);
+  lqSolve(problem, rb, with_pi, dx, du, dpi);
   rowDirection();
   // Iterative refinement on the unreduced system. Near the solution W reaches 1e12 and more, and
   // dlambda = -W (C dz + rd) - rc / s carries the rounding of C dz times W: eps W |dz|, which was the floor
@@ -536,7 +600,7 @@ void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, int refin
   // with a rounding error of eps W |dz'|, far smaller.
   for (int i = 0; i < refinements; ++i) {
     newtonResidual(problem);
-    lqSolve(problem, eb, cdx, cdu, cdpi);
+    lqSolve(problem, eb, true, cdx, cdu, cdpi);
     for (int k = 0; k < N; ++k) {
       dx[k + 1] += cdx[k + 1];
       du[k] += cdu[k];
@@ -556,32 +620,30 @@ void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, int refin
 // Solves the LQ problem with stage Hessians (Qt, St, Rt), linear terms (rxt, rut) and dynamics residual
 // rbv: backward pass for the linear terms of the cost-to-go, then the forward rollout.
 void RiccatiIpmSolver::Workspace::lqSolve(const OcpQp& problem, const std::vector<OcpVecX>& rbv,
-                                          std::vector<OcpVecX>& dxv, std::vector<OcpVecU>& duv,
+                                          bool with_pi, std::vector<OcpVecX>& dxv, std::vector<OcpVecU>& duv,
                                           std::vector<OcpVecX>& dpiv) {
   stage[N].p = stage[N].rxt;
   for (int k = N - 1; k >= 0; --k) {
     StageWork& sw = stage[k];
     for (int i = 0; i < kNu; ++i) sw.rub[i] = sw.rut[sw.order[i]];
-    const OcpMatXX& A = problem.stages[k].A;
     const bool need_p = k > 0;
     switch (sw.block) {
-      case 3: BlockRiccati<3>::backward(A, stage[k + 1], rbv[k], sw, need_p); break;
-      case 6: BlockRiccati<6>::backward(A, stage[k + 1], rbv[k], sw, need_p); break;
-      case 9: BlockRiccati<9>::backward(A, stage[k + 1], rbv[k], sw, need_p); break;
-      default: BlockRiccati<12>::backward(A, stage[k + 1], rbv[k], sw, need_p); break;
+      case 3: BlockRiccati<3>::backward(stage[k + 1], rbv[k], sw, need_p); break;
+      case 6: BlockRiccati<6>::backward(stage[k + 1], rbv[k], sw, need_p); break;
+      case 9: BlockRiccati<9>::backward(stage[k + 1], rbv[k], sw, need_p); break;
+      default: BlockRiccati<12>::backward(stage[k + 1], rbv[k], sw, need_p); break;
     }
   }
   dxv[0].setZero();
   for (int k = 0; k < N; ++k) {
     const StageWork& sw = stage[k];
-    const OcpMatXX& A = problem.stages[k].A;
     OcpVecU du_block;
     const StageWork& next = stage[k + 1];
     switch (sw.block) {
-      case 3: BlockRiccati<3>::forward(A, sw, next, dxv[k], rbv[k], du_block, dxv[k + 1], dpiv[k]); break;
-      case 6: BlockRiccati<6>::forward(A, sw, next, dxv[k], rbv[k], du_block, dxv[k + 1], dpiv[k]); break;
-      case 9: BlockRiccati<9>::forward(A, sw, next, dxv[k], rbv[k], du_block, dxv[k + 1], dpiv[k]); break;
-      default: BlockRiccati<12>::forward(A, sw, next, dxv[k], rbv[k], du_block, dxv[k + 1], dpiv[k]); break;
+      case 3: BlockRiccati<3>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]); break;
+      case 6: BlockRiccati<6>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]); break;
+      case 9: BlockRiccati<9>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]); break;
+      default: BlockRiccati<12>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]); break;
     }
     for (int i = 0; i < sw.block; ++i) duv[k][sw.order[i]] = du_block[i];
     // Decoupled inputs: R_jj du_j = -r_u,j (no constraint, dynamics or cross term reaches them).
@@ -603,20 +665,20 @@ void RiccatiIpmSolver::Workspace::newtonResidual(const OcpQp& problem) {
     sw.rut = k < N ? ru[k] : OcpVecU::Zero();
     scatterRows(k, dlam, -1.0, sw.rxt, sw.rut);
     if (k > 0) {
-      sw.rxt.noalias() += st.Q * dx[k];
+      addTimes(sw.Q_pattern, dx[k], sw.rxt);
       sw.rxt -= dpi[k - 1];
     }
     if (k == N) break;
     if (k > 0) {
-      sw.rxt.noalias() += st.A.transpose() * dpi[k];
-      sw.rxt.noalias() += st.S.transpose() * du[k];
+      addTransposeTimes(sw.A_pattern, dpi[k], sw.rxt);
+      addTransposeTimes(sw.S_pattern, du[k], sw.rxt);
     }
-    sw.rut.noalias() += st.R * du[k];
-    sw.rut.noalias() += st.S * dx[k];
-    sw.rut.noalias() += st.B.transpose() * dpi[k];
+    addTimes(sw.R_pattern, du[k], sw.rut);
+    addTimes(sw.S_pattern, dx[k], sw.rut);
+    addTransposeTimes(sw.Bo_pattern, dpi[k], sw.rut);
     eb[k] = rb[k] - dx[k + 1];
-    eb[k].noalias() += st.A * dx[k];
-    eb[k].noalias() += st.B * du[k];
+    addTimes(sw.A_pattern, dx[k], eb[k]);
+    addTimes(sw.Bo_pattern, du[k], eb[k]);
   }
 }
 
@@ -709,7 +771,12 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& problem, OcpSolution& solution) {
     const double mu = res.complementarity;
     // Predictor (affine scaling): rc = s o lambda.
     w.rc = w.s.cwiseProduct(w.lam);
-    w.solveDirection(problem, w.M > 0 ? 0 : kRefinements);
+    const int refinements = w.w_max > kRefineWeight ? kRefinements : 0;
+    if (w.M == 0) {
+      w.solveDirection(problem, true, refinements);  // the Newton step of an equality-constrained QP
+    } else {
+      w.solveDirection(problem, false, 0);
+    }
     double alpha = 1.0;
     if (w.M > 0) {
       const double alpha_aff = std::min(stepToBoundary(w.s, w.ds), stepToBoundary(w.lam, w.dlam));
@@ -722,7 +789,7 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& problem, OcpSolution& solution) {
       // Aim no lower than a tenth of the tolerance: beyond that W = lambda / s only grows (towards 1e16)
       // and the Riccati recursion loses the accuracy that the other residuals still need.
       w.rc.array() -= std::max(sigma * mu, kCentringFloor * settings_.tol_complementarity);
-      w.solveDirection(problem, kRefinements);
+      w.solveDirection(problem, true, refinements);
       alpha = std::min(1.0, kBoundaryFraction * std::min(stepToBoundary(w.s, w.ds), stepToBoundary(w.lam, w.dlam)));
     }
     for (int k = 0; k < N; ++k) {
