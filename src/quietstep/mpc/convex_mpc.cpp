@@ -224,16 +224,11 @@ void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, q
   dense.b_eq.resize(0);
   dense.A_in.setZero(kRowsPerFoot * feet, n);
   dense.b_in.setZero(kRowsPerFoot * feet);
+  const auto G = frictionPyramid(mu);
+  const auto h = frictionPyramidBound(f_max);
   for (int j = 0; j < feet; ++j) {
-    const int row = kRowsPerFoot * j;
-    const int fx = 3 * j, fy = 3 * j + 1, fz = 3 * j + 2;
-    dense.A_in(row + 0, fx) = 1.0;   // mu f_z + f_x >= 0
-    dense.A_in(row + 1, fx) = -1.0;  // mu f_z - f_x >= 0
-    dense.A_in(row + 2, fy) = 1.0;   // mu f_z + f_y >= 0
-    dense.A_in(row + 3, fy) = -1.0;  // mu f_z - f_y >= 0
-    for (int i = 0; i < 4; ++i) dense.A_in(row + i, fz) = mu;
-    dense.A_in(row + 4, fz) = -1.0;  // f_z <= f_max
-    dense.b_in(row + 4) = -f_max;
+    dense.A_in.block<kRowsPerFoot, 3>(kRowsPerFoot * j, 3 * j) = G;
+    dense.b_in.segment<kRowsPerFoot>(kRowsPerFoot * j) = h;
   }
 }
 

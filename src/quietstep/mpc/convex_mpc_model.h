@@ -98,7 +98,7 @@ void condense(const LinearModel& model, const ForceLayout& layout, const Vec13& 
 // Rows A_in U >= b_in per stance foot: mu f_z +- f_x >= 0, mu f_z +- f_y >= 0 and
 // -f_z >= -f_max. f_z >= 0 follows from the pyramid (mu > 0), so it has no row of its
 // own: a redundant row would only add degeneracy to the dual active-set method.
-inline constexpr int kRowsPerFoot = 5;
+inline constexpr int kRowsPerFoot = kPyramidRows;
 // Also sets the (empty) equality rows.
 void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, qp::DenseQp& dense);
 

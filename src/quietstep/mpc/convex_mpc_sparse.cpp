@@ -10,9 +10,13 @@ namespace quietstep::mpc {
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kNx = qp::kOcpNx;  // the 12 physical states; the constant 13th becomes the offset b
+// The convex MPC's QPs are badly scaled (force weight 4e-5 against state weights up to
+// 50): the absolute stationarity tolerance is relaxed to 1e-6, still far below anything
+// that changes a force (the stationarity residual is in cost units per newton).
 qp::RiccatiIpmSettings sparseSettings() {
   qp::RiccatiIpmSettings s;
-  s.max_iterations = 100;
+  s.max_iterations = 50;
+  s.tol_stationarity = 1e-6;
   return s;
 }
 }  // namespace
@@ -67,9 +71,9 @@ void ConvexMpcSparse::Impl::buildQp() {
     st.r.setZero();
     int stance = 0;
     for (bool c : problem.contacts[k]) stance += c ? 1 : 0;
-    st.Cx.setZero(cmpc::kRowsPerFoot * stance, kNx);
-    st.Cu.setZero(cmpc::kRowsPerFoot * stance, qp::kOcpNu);
-    st.d.setZero(cmpc::kRowsPerFoot * stance);
+    st.Cx.setZero(kPyramidRows * stance, kNx);
+    st.Cu.setZero(kPyramidRows * stance, qp::kOcpNu);
+    st.d.setZero(kPyramidRows * stance);
     int row = 0;
     for (Leg leg : kAllLegs) {
       const int c = footBlock(leg);
@@ -77,11 +81,9 @@ void ConvexMpcSparse::Impl::buildQp() {
         st.B.middleCols<3>(c).setZero();  // swing foot: zero-input convention
         continue;
       }
-      Eigen::Matrix<double, cmpc::kRowsPerFoot, 3> G;
-      G << -1, 0, mu, 1, 0, mu, 0, -1, mu, 0, 1, mu, 0, 0, -1;
-      st.Cu.block<cmpc::kRowsPerFoot, 3>(row, c) = G;
-      st.d[row + 4] = -f_max;
-      row += cmpc::kRowsPerFoot;
+      st.Cu.block<kPyramidRows, 3>(row, c) = frictionPyramid(mu);
+      st.d.segment<kPyramidRows>(row) = frictionPyramidBound(f_max);
+      row += kPyramidRows;
     }
   }
 }

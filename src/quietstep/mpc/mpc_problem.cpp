@@ -30,4 +30,20 @@ Vec12 MpcSolution::forceAt(double t) const {
   return forces_world[k];
 }
 
+Eigen::Matrix<double, kPyramidRows, 3> frictionPyramid(double mu) {
+  Eigen::Matrix<double, kPyramidRows, 3> G;
+  G << 1, 0, mu,  //
+      -1, 0, mu,  //
+      0, 1, mu,   //
+      0, -1, mu,  //
+      0, 0, -1;
+  return G;
+}
+
+Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max) {
+  Eigen::Matrix<double, kPyramidRows, 1> h;
+  h << 0, 0, 0, 0, -f_max;
+  return h;
+}
+
 }  // namespace quietstep::mpc

@@ -42,6 +42,13 @@ struct MpcProblem {
   SrbParams params;
 };
 
+// The force constraints of one stance foot, shared by every MPC: G f >= h with
+//   mu f_z + f_x >= 0, mu f_z - f_x >= 0, mu f_z + f_y >= 0, mu f_z - f_y >= 0, -f_z >= -f_max.
+// f_z >= 0 follows from the pyramid rows (mu > 0), so it has no row of its own.
+inline constexpr int kPyramidRows = 5;
+Eigen::Matrix<double, kPyramidRows, 3> frictionPyramid(double mu);
+Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max);
+
 enum class MpcStatus { kOk, kNotSolved, kQpFailed, kInvalidProblem };
 const char* toString(MpcStatus status);
 

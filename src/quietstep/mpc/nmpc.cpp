@@ -11,7 +11,7 @@ namespace quietstep::mpc {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr int kRowsPerFoot = 5;  // mu f_z -+ f_x >= 0, mu f_z -+ f_y >= 0, f_z <= f_max
+constexpr int kRowsPerFoot = kPyramidRows;  // friction pyramid and normal-force bound per stance foot
 
 bool finiteState(const SrbState& s) {
   return s.com_world.allFinite() && s.rotation.allFinite() && s.velocity_world.allFinite() && s.omega_body.allFinite();
@@ -230,12 +230,9 @@ void Nmpc::Impl::buildQp() {
         st.r.segment<3>(c).setZero();
         continue;
       }
-      Eigen::Matrix<double, kRowsPerFoot, 3> G;
-      G << -1, 0, mu, 1, 0, mu, 0, -1, mu, 0, 1, mu, 0, 0, -1;
-      Eigen::Matrix<double, kRowsPerFoot, 1> h;
-      h << 0, 0, 0, 0, -f_max;
+      const auto G = frictionPyramid(mu);
       st.Cu.block<kRowsPerFoot, 3>(row, c) = G;
-      st.d.segment<kRowsPerFoot>(row) = h - G * u[k].segment<3>(c);
+      st.d.segment<kRowsPerFoot>(row) = frictionPyramidBound(f_max) - G * u[k].segment<3>(c);
       row += kRowsPerFoot;
     }
   }
