@@ -104,9 +104,12 @@ OcpQp trotProblem(int horizon, std::mt19937& rng) {
   return qp;
 }
 
+// Rows the interior point treats as active (multiplier above slack).
 int activeRows(const OcpSolution& sol) {
   int active = 0;
-  for (const VecX& s : sol.slack) active += static_cast<int>((s.array() < 1e-6).count());
+  for (size_t k = 0; k < sol.slack.size(); ++k) {
+    active += static_cast<int>((sol.lambda[k].array() > sol.slack[k].array()).count());
+  }
   return active;
 }
 

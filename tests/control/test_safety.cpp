@@ -196,8 +196,9 @@ TEST(ControllerMpcFailure, FailedSolvesNeverReachTheRobotAndEndInDamping) {
   while (controller.mode() == behavior::Mode::kStand && t < stand_start + 2.0) {
     tick();
     if (runner_view->failures() == 0) forces_at_last_good = controller.info().mpc_forces_world;
-    if (runner_view->failures() > 0 && controller.mode() == behavior::Mode::kStand)
+    if (runner_view->failures() > 0 && controller.mode() == behavior::Mode::kStand) {
       EXPECT_TRUE(controller.info().mpc_forces_world.allFinite());
+    }
   }
   EXPECT_GT(runner_view->failures(), 100);
   EXPECT_EQ(controller.mode(), behavior::Mode::kDamping);

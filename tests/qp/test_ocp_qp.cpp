@@ -112,7 +112,10 @@ void randomRows(OcpStage& st, int m, bool terminal, const OcpVecX& x_feas, const
     const int kind = terminal ? 0 : uniformInt(rng, 0, 3);
     if (kind == 0 || kind == 2) st.Cx.row(i) = randomMatrix(1, kOcpNx, rng);
     if (kind == 1 || kind == 2) st.Cu.row(i) = randomMatrix(1, kOcpNu, rng);
-    if (kind == 3) st.Cu(i, uniformInt(rng, 0, kOcpNu - 1)) = uniform(rng, 0.5, 2.0) * (normal(rng) > 0 ? 1 : -1);
+    if (kind == 3) {
+      const double sign = normal(rng) > 0 ? 1.0 : -1.0;
+      st.Cu(i, uniformInt(rng, 0, kOcpNu - 1)) = sign * uniform(rng, 0.5, 2.0);
+    }
     const double g = st.Cx.row(i).dot(x_feas) + (terminal ? 0.0 : st.Cu.row(i).dot(u_feas));
     st.d[i] = g - uniform(rng, 0.0, 1.0);
   }
@@ -236,8 +239,12 @@ DenseReference solveCondensed(const OcpQp& qp) {
 
 double maxDifference(const OcpSolution& sol, const DenseReference& ref) {
   double diff = 0.0;
-  for (size_t k = 0; k < ref.u.size(); ++k) diff = std::max(diff, (sol.u[k] - ref.u[k]).cwiseAbs().maxCoeff());
-  for (size_t k = 0; k < ref.x.size(); ++k) diff = std::max(diff, (sol.x[k] - ref.x[k]).cwiseAbs().maxCoeff());
+  for (size_t k = 0; k < ref.u.size(); ++k) {
+    diff = std::max(diff, (sol.u[k] - ref.u[k]).cwiseAbs().maxCoeff());
+  }
+  for (size_t k = 0; k < ref.x.size(); ++k) {
+    diff = std::max(diff, (sol.x[k] - ref.x[k]).cwiseAbs().maxCoeff());
+  }
   return diff;
 }
 
@@ -306,7 +313,7 @@ void expectFilled(const OcpQp& qp, const OcpSolution& sol) {
 // solution of the barrier problem is biased by ~lambda_i = mu / s_i on the inactive rows (and the mean
 // s lambda that the tolerance bounds lets single pairs lag far behind), and the SRB force directions have a
 // reduced Hessian as small as R = 1e-4. With the default tolerances the SRB forces are off by up to ~0.03 N.
-RiccatiIpmSettings tightSettings(double tol_complementarity = 1e-12) {
+RiccatiIpmSettings tightSettings(double tol_complementarity = 1e-11) {
   RiccatiIpmSettings s;
   s.tol_complementarity = tol_complementarity;
   return s;
@@ -684,7 +691,9 @@ TEST(RiccatiIpm, WarmStartFromPerturbedProblemTakesFewerIterations) {
     OcpSolution warm = previous;
     ASSERT_EQ(warm_solver.solve(qp, warm), QpStatus::kSolved);
     double diff = 0.0;
-    for (int k = 0; k < spec.horizon; ++k) diff = std::max(diff, (warm.u[k] - cold.u[k]).cwiseAbs().maxCoeff());
+    for (int k = 0; k < spec.horizon; ++k) {
+      diff = std::max(diff, (warm.u[k] - cold.u[k]).cwiseAbs().maxCoeff());
+    }
     EXPECT_LT(diff, 1e-6);
     EXPECT_LE(warm.iterations, cold.iterations) << "seed " << seed;
     cold_total += cold.iterations;
@@ -858,23 +867,39 @@ TEST(RiccatiIpm, SrbWarmStartAfterSmallStateChangeTakesFewerIterations) {
   EXPECT_LT(maxDifference(cold, ref), 1e-6);
 }
 
-// Zero-input convention on a random problem: inputs 2 and 7 decoupled at every stage.
+// Zero-input convention on random problems, one decoupled set per Riccati block size: 8 coupled inputs
+// (block 9, padded with a decoupled one), 3 coupled (block 3) and none at all (block 3, all padding).
 TEST(RiccatiIpm, DecoupledInputsAreExactlyZero) {
-  std::mt19937 rng(77);
-  RandomSpec spec;
-  spec.horizon = 12;
-  spec.max_rows = 12;
-  spec.decoupled = {2, 7, 8, 11};  // 8 coupled inputs: the Riccati block of 9, padded with input 11
-  const OcpQp qp = randomOcp(spec, rng);
-  RiccatiIpmSolver solver(tightSettings());
-  OcpSolution sol;
-  ASSERT_EQ(solver.solve(qp, sol), QpStatus::kSolved);
-  for (int k = 0; k < spec.horizon; ++k) {
-    for (int j : spec.decoupled) EXPECT_EQ(sol.u[k][j], 0.0) << "k " << k << " input " << j;
+  const std::vector<std::vector<int>> sets = {{2, 7, 8, 11}, {0, 1, 2, 3, 5, 6, 8, 10, 11},
+                                              {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11}};
+  for (size_t i = 0; i < sets.size(); ++i) {
+    std::mt19937 rng(77 + static_cast<unsigned>(i));
+    RandomSpec spec;
+    spec.horizon = 12;
+    spec.max_rows = 12;
+    spec.decoupled = sets[i];
+    const OcpQp qp = randomOcp(spec, rng);
+    RiccatiIpmSolver solver(tightSettings());
+    OcpSolution sol;
+    ASSERT_EQ(solver.solve(qp, sol), QpStatus::kSolved) << "set " << i;
+    for (int k = 0; k < spec.horizon; ++k) {
+      for (int j : spec.decoupled) EXPECT_EQ(sol.u[k][j], 0.0) << "set " << i << " k " << k << " input " << j;
+    }
+    const DenseReference ref = solveCondensed(qp);
+    ASSERT_EQ(ref.status, QpStatus::kSolved);
+    EXPECT_LT(maxDifference(sol, ref), 1e-6) << "set " << i;
+    // A warm start whose decoupled inputs are not zero (the one padding the block of 9 included).
+    RiccatiIpmSettings warm_settings = tightSettings();
+    warm_settings.warm_start = true;
+    RiccatiIpmSolver warm_solver(warm_settings);
+    OcpSolution warm = sol;
+    for (OcpVecU& u : warm.u) u.array() += 1.0;
+    ASSERT_EQ(warm_solver.solve(qp, warm), QpStatus::kSolved) << "set " << i;
+    for (int k = 0; k < spec.horizon; ++k) {
+      for (int j : spec.decoupled) EXPECT_EQ(warm.u[k][j], 0.0) << "warm, set " << i << " k " << k;
+    }
+    EXPECT_LT(maxDifference(warm, ref), 1e-6) << "set " << i;
   }
-  const DenseReference ref = solveCondensed(qp);
-  ASSERT_EQ(ref.status, QpStatus::kSolved);
-  EXPECT_LT(maxDifference(sol, ref), 1e-6);
 }
 
 // ---------------------------------------------------------------------------------------------------------

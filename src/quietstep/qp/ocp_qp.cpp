@@ -15,13 +15,18 @@
 // closed form, du_j = -r_u,j / R_jj, and the Riccati recursion runs on the remaining inputs only. The block
 // size is rounded up to 3, 6, 9 or 12 (padded with decoupled inputs, which the recursion handles exactly)
 // so that every product has a compile-time size. For a trot (two swing feet) this halves the input block.
+//
+// Cost per iteration (SRB trot, N = 24, callgrind): the factorisation ~47 % (products with A or B on the
+// right as column axpys over their non-zeros, H_uu = L L^T, Y = L^{-1} H_ux, P = Q~ + A^T P A - Y^T Y),
+// the directions ~27 % (predictor, corrector and, late, one refinement: a backward pass and a rollout
+// each), the residuals ~12 %, the sparse constraint rows ~10 %, the per-solve set-up ~5 %.
 #include "quietstep/qp/ocp_qp.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <limits>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 
@@ -30,7 +35,6 @@ namespace {
 
 constexpr int kNx = kOcpNx;
 constexpr int kNu = kOcpNu;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // |M - M^T| relative to max |M| above which Q or R is rejected as non-symmetric.
 constexpr double kSymmetryTol = 1e-9;
 // A Cholesky pivot L_ii^2 of H_uu below this fraction of R_ii means H_uu is singular to working precision.
@@ -39,12 +43,17 @@ constexpr double kSymmetryTol = 1e-9;
 constexpr double kPivotTol = 1e-14;
 // Fraction-to-the-boundary factor: slacks and multipliers keep 0.5 % of their distance to zero.
 constexpr double kBoundaryFraction = 0.995;
-// Infeasibility certificate (see Workspace::certifiesInfeasibility): no feasible point within this many
-// times the size of the current iterate.
+// Infeasibility certificate (see Workspace::residuals): no feasible point within this many times the size
+// of the current iterate.
 constexpr double kCertificateRatio = 1e6;
 // Iterations in a row with a step this short mean the method has stalled.
 constexpr double kStallStep = 1e-10;
 constexpr int kStallIterations = 3;
+// A warm start re-centres the rows at this fraction of mu0: closer to the boundary than a cold start, so
+// that a good primal point is not pushed away, but not so close that a changed active set gets stuck
+// (SRB trot, x0 moved by 0.005-0.05: 7 -> 5-6 iterations, cold 11; 1e-4 mu0 gave 3-5 there but more
+// iterations than a cold start on random problems with state rows).
+constexpr double kWarmStartMuFactor = 0.01;
 // The centring target sigma mu is kept above this fraction of tol_complementarity.
 constexpr double kCentringFloor = 0.1;
 // Iterative-refinement steps on the step that is taken (the corrector; the Newton step without rows), once
@@ -172,8 +181,6 @@ double stepToBoundary(const VecX& v, const VecX& dv) {
   return alpha;
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------------------------------------------------
 // Workspace: problem structure, iterate, residuals and Riccati factors. Sized by setup(); every container
 // keeps its capacity, so a repeated problem shape allocates nothing.
@@ -181,6 +188,7 @@ double stepToBoundary(const VecX& v, const VecX& dv) {
 struct StageWork {
   int num_rows = 0;
   int first_row = 0;                // global index of this stage's first inequality row
+  int coupled = kNu;                // inputs that are not decoupled (order[0..coupled))
   int block = kNu;                  // size of the Riccati input block (3, 6, 9 or 12)
   std::array<int, kNu> order{};     // order[i]: input at block position i (i < block), then the others
   std::array<int, kNu> position{};  // input -> block position, -1 when solved in closed form
@@ -213,6 +221,24 @@ struct IterateResiduals {
   bool infeasible = false;       // the multipliers certify infeasibility
 };
 
+bool converged(const IterateResiduals& res, const RiccatiIpmSettings& settings) {
+  return res.stationarity <= settings.tol_stationarity && res.equality <= settings.tol_equality &&
+         res.inequality <= settings.tol_inequality && res.complementarity <= settings.tol_complementarity;
+}
+
+// Calls f(std::integral_constant<int, NA>) for the block size of a stage.
+template <typename F>
+decltype(auto) withBlock(int block, F&& f) {
+  switch (block) {
+    case 3: return f(std::integral_constant<int, 3>{});
+    case 6: return f(std::integral_constant<int, 6>{});
+    case 9: return f(std::integral_constant<int, 9>{});
+    default: return f(std::integral_constant<int, 12>{});
+  }
+}
+
+}  // namespace
+
 struct RiccatiIpmSolver::Workspace {
   int N = 0;
   int M = 0;  // inequality rows in total
@@ -229,17 +255,20 @@ struct RiccatiIpmSolver::Workspace {
   VecX s, lam, ds, dlam, ds_aff, dlam_aff, rd, rc, w, t;
   double w_max = 0.0;  // max lambda_i / s_i of the current factorisation
 
-  bool setup(const OcpQp& problem);
+  void setup(const OcpQp& problem);
   void coldStart(const OcpQp& problem, double mu0);
   void warmStart(const OcpQp& problem, const OcpSolution& start, double mu0);
   void initRows(double mu0);
+  void setDecoupledInputs(const OcpQp& problem);
+  void start(const OcpQp& problem, const OcpSolution& given, const RiccatiIpmSettings& settings);
+  double step(const OcpQp& problem, const RiccatiIpmSettings& settings, double mu);
   IterateResiduals residuals(const OcpQp& problem);
   bool factorize(const OcpQp& problem, double regularization);
   // with_pi false: only (dx, du, ds, dlambda), enough for the predictor.
   void solveDirection(const OcpQp& problem, bool with_pi, int refinements);
   void lqSolve(const OcpQp& problem, const std::vector<OcpVecX>& rbv, bool with_pi, std::vector<OcpVecX>& dxv,
                std::vector<OcpVecU>& duv, std::vector<OcpVecX>& dpiv);
-  void newtonResidual(const OcpQp& problem);
+  void newtonResidual();
   void rowDirection();
   void writeSolution(OcpSolution& solution, const IterateResiduals& res, int iterations) const;
 
@@ -250,7 +279,7 @@ struct RiccatiIpmSolver::Workspace {
   void buildStage(const OcpStage& st, StageWork& sw, bool terminal);
 };
 
-bool RiccatiIpmSolver::Workspace::setup(const OcpQp& problem) {
+void RiccatiIpmSolver::Workspace::setup(const OcpQp& problem) {
   N = problem.horizon();
   stage.resize(N + 1);
   M = 0;
@@ -282,7 +311,6 @@ bool RiccatiIpmSolver::Workspace::setup(const OcpQp& problem) {
   du.resize(N);
   ru.resize(N);
   for (VecX* v : {&s, &lam, &ds, &dlam, &ds_aff, &dlam_aff, &rd, &rc, &w, &t}) v->resize(M);
-  return true;
 }
 
 // Sparse rows (the friction pyramid has 2 non-zeros a row), decoupled inputs and the block order.
@@ -300,6 +328,7 @@ void RiccatiIpmSolver::Workspace::buildStage(const OcpStage& st, StageWork& sw, 
       if (st.Cu(i, c) != 0.0) entries.push_back({kNx + c, st.Cu(i, c)});
     }
   }
+  buildPattern(st.Q, sw.Q_pattern);
   if (terminal) return;
   int n_coupled = 0;
   std::array<bool, kNu> decoupled{};
@@ -311,6 +340,7 @@ void RiccatiIpmSolver::Workspace::buildStage(const OcpStage& st, StageWork& sw, 
   for (int j = 0; j < kNu; ++j) {
     if (decoupled[j]) sw.order[next++] = j;
   }
+  sw.coupled = n_coupled;
   sw.block = roundUpBlock(n_coupled);
   for (int i = 0; i < kNu; ++i) {
     const int j = sw.order[i];
@@ -379,13 +409,25 @@ void RiccatiIpmSolver::Workspace::addRowHessian(int k) {
 // Slacks at the constraint value where that is comfortably positive, else at sqrt(mu0); multipliers
 // lambda = mu0 / s, so that every pair starts with s lambda = mu0 (perfectly centred).
 void RiccatiIpmSolver::Workspace::initRows(double mu0) {
-  const double floor = std::sqrt(mu0);
+  const double s_min = std::sqrt(mu0);
   for (int k = 0; k <= N; ++k) {
     const OcpVecU uk = k < N ? u[k] : OcpVecU::Zero();
     for (int row = stage[k].first_row; row < stage[k].first_row + stage[k].num_rows; ++row) {
       const double g = rowValue(row, x[k], uk) - d[row];
-      s[row] = std::max(g, floor);
+      s[row] = std::max(g, s_min);
       lam[row] = mu0 / s[row];
+    }
+  }
+}
+
+// Decoupled inputs (the padding of the Riccati block included) start at their closed-form value
+// -r_j / R_jj and then stay exactly there: every Newton step for them is an exact zero.
+void RiccatiIpmSolver::Workspace::setDecoupledInputs(const OcpQp& problem) {
+  for (int k = 0; k < N; ++k) {
+    const StageWork& sw = stage[k];
+    for (int i = sw.coupled; i < kNu; ++i) {
+      const int j = sw.order[i];
+      u[k][j] = -problem.stages[k].r[j] / problem.stages[k].R(j, j);
     }
   }
 }
@@ -397,6 +439,7 @@ void RiccatiIpmSolver::Workspace::coldStart(const OcpQp& problem, double mu0) {
     u[k].setZero();
     pi[k].setZero();
   }
+  setDecoupledInputs(problem);
   initRows(mu0);
 }
 
@@ -405,16 +448,11 @@ void RiccatiIpmSolver::Workspace::warmStart(const OcpQp& problem, const OcpSolut
   for (int k = 0; k < N; ++k) {
     x[k + 1] = start.x[k + 1];
     u[k] = start.u[k];
-    // Decoupled inputs start at their closed-form value, so they stay exactly there.
-    const StageWork& sw = stage[k];
-    for (int i = sw.block; i < kNu; ++i) {
-      const int j = sw.order[i];
-      u[k][j] = -problem.stages[k].r[j] / problem.stages[k].R(j, j);
-    }
     const bool pi_ok = start.pi.size() == static_cast<size_t>(N) && start.pi[k].allFinite();
     pi[k] = pi_ok ? start.pi[k] : OcpVecX::Zero();
   }
-  initRows(mu0);
+  setDecoupledInputs(problem);
+  initRows(kWarmStartMuFactor * mu0);
 }
 
 IterateResiduals RiccatiIpmSolver::Workspace::residuals(const OcpQp& problem) {
@@ -473,6 +511,8 @@ IterateResiduals RiccatiIpmSolver::Workspace::residuals(const OcpQp& problem) {
 
 // ---------------------------------------------------------------------------------------------------------
 // Riccati recursion on an input block of compile-time size NA.
+
+namespace {
 
 template <int NA>
 struct BlockRiccati {
@@ -540,7 +580,8 @@ struct BlockRiccati {
                       bool with_pi, OcpVecU& du_block, OcpVecX& dx_next, OcpVecX& dpi) {
     VecA dua = sw.l.template head<NA>();
     dua += sw.Yt.template leftCols<NA>().transpose().lazyProduct(dxk);
-    sw.L.template topLeftCorner<NA, NA>().transpose().template triangularView<Eigen::Upper>().solveInPlace(dua);
+    const auto L = sw.L.template topLeftCorner<NA, NA>();
+    L.transpose().template triangularView<Eigen::Upper>().solveInPlace(dua);
     dua = -dua;
     du_block.template head<NA>() = dua;
     dx_next = rb;
@@ -551,6 +592,8 @@ struct BlockRiccati {
     dpi += next.P.lazyProduct(dx_next);
   }
 };
+
+}  // namespace
 
 bool RiccatiIpmSolver::Workspace::factorize(const OcpQp& problem, double regularization) {
   for (int row = 0; row < M; ++row) w[row] = lam[row] / s[row];
@@ -568,13 +611,9 @@ bool RiccatiIpmSolver::Workspace::factorize(const OcpQp& problem, double regular
   for (int k = N - 1; k >= 0; --k) {
     const OcpMatXX& P_next = stage[k + 1].P;
     const bool need_p = k > 0;
-    bool ok = false;
-    switch (stage[k].block) {
-      case 3: ok = BlockRiccati<3>::factor(P_next, stage[k], need_p, regularization); break;
-      case 6: ok = BlockRiccati<6>::factor(P_next, stage[k], need_p, regularization); break;
-      case 9: ok = BlockRiccati<9>::factor(P_next, stage[k], need_p, regularization); break;
-      default: ok = BlockRiccati<12>::factor(P_next, stage[k], need_p, regularization); break;
-    }
+    const bool ok = withBlock(stage[k].block, [&](auto na) {
+      return BlockRiccati<decltype(na)::value>::factor(P_next, stage[k], need_p, regularization);
+    });
     if (!ok) return false;
   }
   return true;
@@ -599,7 +638,7 @@ void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, bool with
   // stationarity and dynamics residuals of the step; its rows follow as ds' = C dz', dlambda' = -W ds',
   // with a rounding error of eps W |dz'|, far smaller.
   for (int i = 0; i < refinements; ++i) {
-    newtonResidual(problem);
+    newtonResidual();
     lqSolve(problem, eb, true, cdx, cdu, cdpi);
     for (int k = 0; k < N; ++k) {
       dx[k + 1] += cdx[k + 1];
@@ -627,24 +666,19 @@ void RiccatiIpmSolver::Workspace::lqSolve(const OcpQp& problem, const std::vecto
     StageWork& sw = stage[k];
     for (int i = 0; i < kNu; ++i) sw.rub[i] = sw.rut[sw.order[i]];
     const bool need_p = k > 0;
-    switch (sw.block) {
-      case 3: BlockRiccati<3>::backward(stage[k + 1], rbv[k], sw, need_p); break;
-      case 6: BlockRiccati<6>::backward(stage[k + 1], rbv[k], sw, need_p); break;
-      case 9: BlockRiccati<9>::backward(stage[k + 1], rbv[k], sw, need_p); break;
-      default: BlockRiccati<12>::backward(stage[k + 1], rbv[k], sw, need_p); break;
-    }
+    withBlock(sw.block, [&](auto na) {
+      BlockRiccati<decltype(na)::value>::backward(stage[k + 1], rbv[k], sw, need_p);
+    });
   }
   dxv[0].setZero();
   for (int k = 0; k < N; ++k) {
     const StageWork& sw = stage[k];
     OcpVecU du_block;
     const StageWork& next = stage[k + 1];
-    switch (sw.block) {
-      case 3: BlockRiccati<3>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]); break;
-      case 6: BlockRiccati<6>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]); break;
-      case 9: BlockRiccati<9>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]); break;
-      default: BlockRiccati<12>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]); break;
-    }
+    withBlock(sw.block, [&](auto na) {
+      constexpr int kBlock = decltype(na)::value;
+      BlockRiccati<kBlock>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]);
+    });
     for (int i = 0; i < sw.block; ++i) duv[k][sw.order[i]] = du_block[i];
     // Decoupled inputs: R_jj du_j = -r_u,j (no constraint, dynamics or cross term reaches them).
     for (int i = sw.block; i < kNu; ++i) {
@@ -657,9 +691,8 @@ void RiccatiIpmSolver::Workspace::lqSolve(const OcpQp& problem, const std::vecto
 // Stationarity and dynamics residuals of the Newton system at the direction (dx, du, dpi, dlambda), into
 // (rxt, rut) and eb: r_x + Q dx + S^T du + A^T dpi_k - dpi_{k-1} - Cx^T dlambda, and likewise for u and the
 // dynamics. The row equations hold by construction of ds and dlambda.
-void RiccatiIpmSolver::Workspace::newtonResidual(const OcpQp& problem) {
+void RiccatiIpmSolver::Workspace::newtonResidual() {
   for (int k = 0; k <= N; ++k) {
-    const OcpStage& st = problem.stages[k];
     StageWork& sw = stage[k];
     sw.rxt = k > 0 ? rx[k] : OcpVecX::Zero();
     sw.rut = k < N ? ru[k] : OcpVecU::Zero();
@@ -691,6 +724,53 @@ void RiccatiIpmSolver::Workspace::rowDirection() {
       dlam[row] = -(rc[row] + lam[row] * ds[row]) / s[row];
     }
   }
+}
+
+// Warm start when asked for and the given primal has the problem's sizes and is finite; else cold.
+void RiccatiIpmSolver::Workspace::start(const OcpQp& problem, const OcpSolution& given,
+                                        const RiccatiIpmSettings& settings) {
+  bool warm = settings.warm_start && given.x.size() == static_cast<size_t>(N + 1) &&
+              given.u.size() == static_cast<size_t>(N);
+  for (int k = 0; k < N && warm; ++k) warm = given.x[k + 1].allFinite() && given.u[k].allFinite();
+  if (warm) {
+    warmStart(problem, given, settings.mu0);
+  } else {
+    coldStart(problem, settings.mu0);
+  }
+}
+
+// One Mehrotra predictor-corrector step on the current factorisation; returns the step length.
+double RiccatiIpmSolver::Workspace::step(const OcpQp& problem, const RiccatiIpmSettings& settings,
+                                         double mu) {
+  const int refinements = w_max > kRefineWeight ? kRefinements : 0;
+  // Predictor (affine scaling): rc = s o lambda. Without rows it is the Newton step of an
+  // equality-constrained QP, taken in full.
+  rc = s.cwiseProduct(lam);
+  solveDirection(problem, M == 0, M == 0 ? refinements : 0);
+  double alpha = 1.0;
+  if (M > 0) {
+    const double alpha_aff = std::min(stepToBoundary(s, ds), stepToBoundary(lam, dlam));
+    const double mu_aff = (s + alpha_aff * ds).dot(lam + alpha_aff * dlam) / M;
+    const double sigma = std::clamp(std::pow(mu_aff / mu, 3), 0.0, 1.0);
+    // Corrector: centring plus the second-order term of s o lambda. Aim no lower than a tenth of the
+    // tolerance: beyond that W = lambda / s only grows (towards 1e16) and the Riccati recursion loses the
+    // accuracy that the other residuals still need.
+    ds_aff = ds;
+    dlam_aff = dlam;
+    rc = s.cwiseProduct(lam) + ds_aff.cwiseProduct(dlam_aff);
+    rc.array() -= std::max(sigma * mu, kCentringFloor * settings.tol_complementarity);
+    solveDirection(problem, true, refinements);
+    const double to_boundary = std::min(stepToBoundary(s, ds), stepToBoundary(lam, dlam));
+    alpha = std::min(1.0, kBoundaryFraction * to_boundary);
+  }
+  for (int k = 0; k < N; ++k) {
+    x[k + 1] += alpha * dx[k + 1];
+    u[k] += alpha * du[k];
+    pi[k] += alpha * dpi[k];
+  }
+  s += alpha * ds;
+  lam += alpha * dlam;
+  return alpha;
 }
 
 void RiccatiIpmSolver::Workspace::writeSolution(OcpSolution& solution, const IterateResiduals& res,
@@ -725,31 +805,14 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& problem, OcpSolution& solution) {
     return solution.status;
   }
   w.setup(problem);
-  const int N = w.N;
-  const bool warm = settings_.warm_start && solution.x.size() == static_cast<size_t>(N + 1) &&
-                    solution.u.size() == static_cast<size_t>(N);
-  bool warm_ok = warm;
-  if (warm) {
-    for (int k = 0; k < N && warm_ok; ++k) warm_ok = solution.x[k + 1].allFinite() && solution.u[k].allFinite();
-  }
-  if (warm_ok) {
-    w.warmStart(problem, solution, settings_.mu0);
-  } else {
-    w.coldStart(problem, settings_.mu0);
-  }
-
+  w.start(problem, solution, settings_);
   QpStatus status = QpStatus::kMaxIterations;
   IterateResiduals res;
   int iter = 0;
-  int stalled = 0;
-  for (;; ++iter) {
+  for (int stalled = 0;; ++iter) {
     res = w.residuals(problem);
-    if (!res.finite) {
-      status = QpStatus::kMaxIterations;
-      break;
-    }
-    if (res.stationarity <= settings_.tol_stationarity && res.equality <= settings_.tol_equality &&
-        res.inequality <= settings_.tol_inequality && res.complementarity <= settings_.tol_complementarity) {
+    if (!res.finite) break;
+    if (converged(res, settings_)) {
       status = QpStatus::kSolved;
       break;
     }
@@ -757,51 +820,22 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& problem, OcpSolution& solution) {
       status = QpStatus::kInfeasible;
       break;
     }
-    if (iter >= settings_.max_iterations || stalled >= kStallIterations) {
-      status = QpStatus::kMaxIterations;
-      break;
-    }
+    if (iter >= settings_.max_iterations || stalled >= kStallIterations) break;
     if (!w.factorize(problem, settings_.regularization)) {
       // At the first iteration the barrier terms are moderate: H_uu not positive definite means a non-convex
       // problem. Later it is a numerical breakdown (W ~ 1e16 when far tighter tolerances than the default
       // are asked for) on a problem that was factorised before: keep the last iterate.
-      status = iter == 0 ? QpStatus::kInvalidProblem : QpStatus::kMaxIterations;
+      if (iter == 0) status = QpStatus::kInvalidProblem;
       break;
     }
-    const double mu = res.complementarity;
-    // Predictor (affine scaling): rc = s o lambda.
-    w.rc = w.s.cwiseProduct(w.lam);
-    const int refinements = w.w_max > kRefineWeight ? kRefinements : 0;
-    if (w.M == 0) {
-      w.solveDirection(problem, true, refinements);  // the Newton step of an equality-constrained QP
-    } else {
-      w.solveDirection(problem, false, 0);
-    }
-    double alpha = 1.0;
-    if (w.M > 0) {
-      const double alpha_aff = std::min(stepToBoundary(w.s, w.ds), stepToBoundary(w.lam, w.dlam));
-      const double mu_aff = (w.s + alpha_aff * w.ds).dot(w.lam + alpha_aff * w.dlam) / w.M;
-      const double sigma = std::clamp(std::pow(mu_aff / mu, 3), 0.0, 1.0);
-      // Corrector: centring plus the second-order term of s o lambda.
-      w.ds_aff = w.ds;
-      w.dlam_aff = w.dlam;
-      w.rc = w.s.cwiseProduct(w.lam) + w.ds_aff.cwiseProduct(w.dlam_aff);
-      // Aim no lower than a tenth of the tolerance: beyond that W = lambda / s only grows (towards 1e16)
-      // and the Riccati recursion loses the accuracy that the other residuals still need.
-      w.rc.array() -= std::max(sigma * mu, kCentringFloor * settings_.tol_complementarity);
-      w.solveDirection(problem, true, refinements);
-      alpha = std::min(1.0, kBoundaryFraction * std::min(stepToBoundary(w.s, w.ds), stepToBoundary(w.lam, w.dlam)));
-    }
-    for (int k = 0; k < N; ++k) {
-      w.x[k + 1] += alpha * w.dx[k + 1];
-      w.u[k] += alpha * w.du[k];
-      w.pi[k] += alpha * w.dpi[k];
-    }
-    w.s += alpha * w.ds;
-    w.lam += alpha * w.dlam;
+    const double alpha = w.step(problem, settings_, res.complementarity);
     stalled = alpha < kStallStep ? stalled + 1 : 0;
   }
-  w.writeSolution(solution, res, iter);
+  if (status == QpStatus::kInvalidProblem) {
+    solution = OcpSolution{};  // as for the data checks: nothing in it is usable
+  } else {
+    w.writeSolution(solution, res, iter);
+  }
   solution.status = status;
   return status;
 }

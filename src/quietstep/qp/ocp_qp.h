@@ -12,7 +12,26 @@
 // inputs. Each stage may have any number of inequality rows (0 allowed).
 // Inputs that must be zero (swing feet) are expressed by zero columns of B_k, S_k and
 // the constraint matrices with a positive diagonal R_k entry and zero r_k: the solver
-// then returns exactly zero for them.
+// then returns exactly zero for them. (Precisely: input j is "decoupled" when B_k's column,
+// S_k's row, Cu_k's column and R_k's off-diagonal row/column j are all exactly zero and
+// R_k(j, j) > 0; it is then solved in closed form, u_j = -r_j / R_jj, and the Riccati
+// recursion runs on the other inputs only. R_k must be diagonal in that row/column.)
+//
+// Multiplier signs (what OcpSolution::pi and ::lambda mean): with the Lagrangian
+//   L = cost + sum_k pi_k^T (A_k x_k + B_k u_k + b_k - x_{k+1})
+//            - sum_k lambda_k^T (Cx_k x_k + Cu_k u_k - d_k)
+// the KKT conditions the solver drives to zero are
+//   Q_k x_k + S_k^T u_k + q_k + A_k^T pi_k - pi_{k-1} - Cx_k^T lambda_k = 0   (k = 1..N; no A, S terms at N)
+//   R_k u_k + S_k x_k + r_k + B_k^T pi_k - Cu_k^T lambda_k = 0              (k = 0..N-1)
+//   Cx_k x_k + Cu_k u_k - d_k = s_k,  s_k >= 0,  lambda_k >= 0,  s_k o lambda_k -> 0.
+// So pi_k is the gradient of the cost-to-go at x_{k+1} (pi_{k-1} = P_k x_k + p_k for an LQ problem).
+//
+// Data checks (kInvalidProblem, with an emptied solution): at least 2 stages; d_k, Cx_k (and Cu_k for
+// k < N) with the same row count, 12 columns unless they have 0 rows; every used entry finite (A, B, b,
+// R, S, r, Cu are not read at k = N; Cu_N may have any size); Q_k and R_k symmetric to 1e-9 relative;
+// mu0 > 0 and regularization >= 0; and H_uu = R~ + B^T P B positive definite at the first iteration
+// (a Cholesky pivot L_ii^2 <= 1e-14 R_ii or a failed LLT: a non-convex problem). The problem must be
+// convex (e.g. [Q S^T; S R] PSD and R PD); Q_k may be singular.
 #include <memory>
 #include <vector>
 
@@ -67,17 +86,35 @@ struct OcpSolution {
   double complementarity = 0.0;  // mean s_i lambda_i
 };
 
+// Tolerances are absolute: kSolved needs max |stationarity| <= tol_stationarity, max |dynamics defect|
+// <= tol_equality, max |Cx x + Cu u - d - s| <= tol_inequality and mean(s o lambda) <= tol_complementarity.
+// The primal error left by the barrier is ~lambda_i = (s_i lambda_i) / s_i on inactive rows over the
+// reduced Hessian: with the defaults and R = 1e-4 (SRB forces) that is up to ~0.03 N. A tighter
+// tol_complementarity costs 2-3 more iterations per two decades; the barrier weights lambda / s then
+// grow like lambda^2 / mu, and with state rows below ~1e-11 (input rows only: ~1e-14) the Riccati
+// factorisation can break down (kMaxIterations, last iterate kept).
 struct RiccatiIpmSettings {
   int max_iterations = 30;
   double tol_stationarity = 1e-8;
   double tol_equality = 1e-8;
   double tol_inequality = 1e-8;
   double tol_complementarity = 1e-8;
-  double mu0 = 10.0;             // initial barrier scale (slack/multiplier initial value)
-  bool warm_start = false;       // start from the primal (x, u) in the solution passed to solve()
+  // Initial barrier scale: every row starts with s = max(Cx x + Cu u - d, sqrt(mu)) and lambda = mu / s,
+  // so s_i lambda_i = mu, with mu = mu0 from a cold start and mu = 0.01 mu0 from a warm start.
+  double mu0 = 10.0;
+  // Start from the primal (x, u) in the solution passed to solve() when its sizes match (x[0] is
+  // replaced by x0; decoupled inputs by their closed-form value), and from its pi when that matches too.
+  // Otherwise, and without warm_start: x_k = 0 (k >= 1), u = 0 (decoupled: -r_j / R_jj), pi = 0.
+  bool warm_start = false;
   double regularization = 1e-12; // added to the diagonal of R + B^T P B before its Cholesky
 };
 
+// Mehrotra predictor-corrector: per iteration one Riccati factorisation of the LQ problem with the
+// barrier terms C^T diag(lambda / s) C added to the stage Hessians, shared by the predictor and the
+// corrector (plus one step of iterative refinement on the corrector once lambda / s exceeds 1e6), and
+// a common fraction-to-the-boundary step (0.995) for primal and dual variables.
+// The workspace is reused between calls: a repeated problem shape allocates nothing. A copied solver
+// gets its own workspace on its first solve().
 class RiccatiIpmSolver {
  public:
   explicit RiccatiIpmSolver(RiccatiIpmSettings settings = {});
@@ -85,6 +122,14 @@ class RiccatiIpmSolver {
   // sizes match the problem) are the starting primal point. The status is kSolved only
   // when every residual is within tolerance; infeasible problems give kInfeasible or
   // kMaxIterations, never kSolved.
+  //   kInfeasible: the multipliers certify it (Farkas): phi = sum d^T lambda + sum b^T pi (stage-0 terms
+  //     of x0 included) > 0 with phi > 1e6 |homogeneous stationarity|_inf (1 + |z|_1), i.e. no feasible
+  //     point within 1e6 times the size of the iterate.
+  //   kMaxIterations: the iteration limit, 3 steps in a row shorter than 1e-10, non-finite residuals,
+  //     or a factorisation failing after the first iteration (numerical breakdown).
+  //   kInvalidProblem: see the data checks above; the solution vectors are then empty.
+  // Except for kInvalidProblem the solution is filled completely with the last iterate: x (x[0] = x0),
+  // u, pi, lambda and slack per stage, iterations (Newton steps taken) and the residuals of that iterate.
   QpStatus solve(const OcpQp& problem, OcpSolution& solution);
 
   const RiccatiIpmSettings& settings() const { return settings_; }
