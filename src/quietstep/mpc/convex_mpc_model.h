@@ -105,7 +105,5 @@ void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, q
 // The state weights as the 13-diagonal of Q (0 on the constant state).
 Vec13 stateWeightDiagonal(const ConvexMpcWeights& weights);
 
-// Validation of a problem (sizes, finite numbers, physical parameters).
-bool isValidProblem(const MpcProblem& problem);
 
 }  // namespace quietstep::mpc::cmpc

@@ -95,7 +95,7 @@ ConvexMpcSparse::~ConvexMpcSparse() = default;
 
 void ConvexMpcSparse::setProblem(const MpcProblem& problem) {
   impl_->problem = problem;
-  impl_->valid = cmpc::isValidProblem(problem);
+  impl_->valid = isValidProblem(problem);
 }
 
 MpcStatus ConvexMpcSparse::iterate() {

@@ -1,5 +1,6 @@
 #include "quietstep/mpc/mpc_problem.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -44,6 +45,49 @@ Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max) {
   Eigen::Matrix<double, kPyramidRows, 1> h;
   h << 0, 0, 0, 0, -f_max;
   return h;
+}
+
+namespace {
+
+bool isRotation(const Mat3& R) {
+  return R.allFinite() && (R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+         R.determinant() > 0.0;
+}
+
+bool isValidState(const SrbState& s) {
+  return s.com_world.allFinite() && s.velocity_world.allFinite() && s.omega_body.allFinite() &&
+         isRotation(s.rotation);
+}
+
+bool isSymmetricPositiveDefinite(const Mat3& M) {
+  if (!M.allFinite()) return false;
+  if ((M - M.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + M.cwiseAbs().maxCoeff())) return false;
+  return Eigen::SelfAdjointEigenSolver<Mat3>(M, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() > 0.0;
+}
+
+bool isValidParams(const SrbParams& p) {
+  return std::isfinite(p.mass) && p.mass > 0.0 && isSymmetricPositiveDefinite(p.inertia_body) &&
+         p.gravity_world.allFinite() && std::isfinite(p.friction_coefficient) &&
+         p.friction_coefficient > 0.0 && std::isfinite(p.max_normal_force) && p.max_normal_force >= 0.0;
+}
+
+}  // namespace
+
+bool isValidProblem(const MpcProblem& problem) {
+  const int N = problem.horizon;
+  if (N < 1 || !std::isfinite(problem.time) || !std::isfinite(problem.dt) || problem.dt <= 0.0) return false;
+  const auto n = static_cast<std::size_t>(N);
+  if (problem.reference.size() != n || problem.contacts.size() != n || problem.feet_world.size() != n) {
+    return false;
+  }
+  if (!isValidState(problem.x0) || !isValidParams(problem.params)) return false;
+  for (int k = 0; k < N; ++k) {
+    if (!isValidState(problem.reference[k])) return false;
+    for (const Vec3& foot : problem.feet_world[k]) {
+      if (!foot.allFinite()) return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace quietstep::mpc

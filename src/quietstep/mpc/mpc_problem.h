@@ -49,6 +49,11 @@ inline constexpr int kPyramidRows = 5;
 Eigen::Matrix<double, kPyramidRows, 3> frictionPyramid(double mu);
 Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max);
 
+// Sizes consistent with the horizon, finite numbers, rotations in SO(3), a positive
+// mass, a symmetric positive-definite inertia, mu > 0 and f_max >= 0. Every MpcSolver
+// answers an invalid problem with kInvalidProblem.
+bool isValidProblem(const MpcProblem& problem);
+
 enum class MpcStatus { kOk, kNotSolved, kQpFailed, kInvalidProblem };
 const char* toString(MpcStatus status);
 

@@ -13,24 +13,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kRowsPerFoot = kPyramidRows;  // friction pyramid and normal-force bound per stance foot
 
-bool finiteState(const SrbState& s) {
-  return s.com_world.allFinite() && s.rotation.allFinite() && s.velocity_world.allFinite() && s.omega_body.allFinite();
-}
-
-bool validProblem(const MpcProblem& p) {
-  const auto n = static_cast<size_t>(p.horizon);
-  if (p.horizon < 1 || !(p.dt > 0.0) || !std::isfinite(p.time)) return false;
-  if (p.reference.size() != n || p.contacts.size() != n || p.feet_world.size() != n) return false;
-  if (!finiteState(p.x0) || !(p.params.mass > 0.0) || !p.params.inertia_body.allFinite()) return false;
-  if (!(p.params.friction_coefficient > 0.0) || !(p.params.max_normal_force > 0.0)) return false;
-  for (const auto& r : p.reference)
-    if (!finiteState(r)) return false;
-  for (const auto& feet : p.feet_world)
-    for (const Vec3& f : feet)
-      if (!f.allFinite()) return false;
-  return true;
-}
-
 // Weight-supporting vertical forces shared by the stance feet of each step.
 std::vector<Vec12> referenceForces(const MpcProblem& p) {
   std::vector<Vec12> f(p.horizon, Vec12::Zero());
@@ -297,7 +279,7 @@ Nmpc::~Nmpc() = default;
 void Nmpc::setProblem(const MpcProblem& problem) {
   Impl& m = *impl_;
   m.problem = problem;
-  m.valid = validProblem(problem);
+  m.valid = isValidProblem(problem);
   if (!m.valid) return;
   m.model = std::make_unique<SrbModel>(problem.params, SrbModelOptions{m.settings.exact_exponential});
   m.f_ref = referenceForces(problem);
