@@ -26,6 +26,9 @@ void printSummary(const quietstep::sim::RunSummary& s, const std::string& out_di
   std::printf("  MPC               %.0f updates (%.0f /s), solve %.2f ms median, %.2f ms p99, %.0f failed\n",
               s.mpc_updates, s.mpc_updates_per_s, s.mpc_solve_ms_median, s.mpc_solve_ms_p99, s.mpc_failures);
   std::printf("  WBIC              %.3f ms mean per tick\n", s.wbc_time_mean_ms);
+  std::printf("  estimator         %s: velocity error %.3f m/s RMS, height error %.1f mm RMS; %.0f samples rejected\n",
+              s.estimator.c_str(), s.estimate_velocity_rms_error_mps, 1e3 * s.estimate_height_rms_error_m,
+              s.sensor_rejections);
   std::printf("  wall time         %.1f s\n", s.wall_time_s);
   if (!out_dir.empty()) std::printf("  written           %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
 }
@@ -64,6 +67,18 @@ int main(int argc, char** argv) {
   run->add_option("--push", options.push_force, "Sideways push at the trunk, N, lasting 0.01 s")->capture_default_str();
   run->add_option("--push-time", options.push_time, "Push time, s after walking starts")->capture_default_str();
   run->add_flag("--realtime", options.realtime, "Run the MPC on its own thread (not deterministic)");
+  run->add_option("--estimator", options.estimator, "State estimator: kalman, or ground-truth (the simulator's state)")
+      ->capture_default_str();
+  run->add_flag("--ideal-sensors", options.ideal_sensors,
+                "Exact sensors, no command delay, no motor torque-speed limit (default: Go1-like)");
+  run->add_option("--command-delay", options.command_delay, "Command delay to the motors, s")->capture_default_str();
+  run->add_option("--seed", options.seed, "Seed of the sensor noise and biases")->capture_default_str();
+  run->add_option("--payload", options.mismatch.payload_mass,
+                  "Payload on the trunk the controller does not know about, kg")->capture_default_str();
+  run->add_option("--trunk-mass-delta", options.mismatch.trunk_mass_delta,
+                  "Simulated trunk mass minus the modelled, kg")->capture_default_str();
+  run->add_option("--foot-friction", options.mismatch.foot_friction, "Foot friction coefficient (0 = the model's)")
+      ->capture_default_str();
   run->add_flag("--stand", stand, "Stand still instead of walking");
   run->add_flag("--echo-config", echo_config, "Print the effective controller configuration and exit");
 

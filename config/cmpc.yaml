@@ -64,6 +64,33 @@ safety:
   min_height: 0.12         # m
   max_wbc_failures: 5      # ticks holding the last command before damping
   damping_kd: 2.0
+  max_rejected_samples: 10 # consecutive rejected sensor samples (20 ms) before damping
+
+# The linear Kalman filter (estimation/linear_kalman_filter.h); noises after legged_control's Go1.
+kalman:
+  imu_process_noise_position: 0.02
+  imu_process_noise_velocity: 0.02
+  foot_process_noise_position: 0.002
+  foot_sensor_noise_position: 0.005
+  foot_sensor_noise_velocity: 0.1
+  foot_height_sensor_noise: 0.01
+  foot_radius: 0.02            # m
+  rolling_feet: true           # the foot sphere rolls: its centre moves with the calf's rotation
+  contact_force_threshold: 20.0  # N, full contact trust at or above
+  stance_ramp_fraction: 0.2    # trust ramps over the first and last 20 % of scheduled stance
+  measured_contact_trust: 0.5  # a loaded foot the schedule does not vouch for
+  low_trust_noise_gain: 100.0  # noise x (1 + gain (1 - trust))
+
+# Screening of every sensor sample (estimation/sensor_check.h); a rejected sample is
+# counted and the last estimate held.
+sensor_check:
+  max_gyro: 34.9           # rad/s, IMU range
+  max_accel: 156.9         # m/s^2, IMU range (16 g)
+  quaternion_norm_tolerance: 0.05
+  joint_limit_margin: 0.2  # rad beyond the model's joint limits
+  max_joint_speed: 60.0    # rad/s
+  max_foot_force: 2000.0   # N
+  frozen_imu_samples: 25   # identical IMU readings in a row
 
 command_limits:
   max_vx: 2.0              # m/s

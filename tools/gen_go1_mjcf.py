@@ -131,8 +131,11 @@ def main():
       <default class="collision">
         <geom group="1" contype="2" conaffinity="1" rgba="0.25 0.25 0.3 1" density="0"/>
       </default>
+      <!-- Feet: rubber on a hard floor. solref 0.005 s (5 physics steps) instead of MuJoCo's soft
+           0.02 s default: the default lets a foot sink 3 mm under the robot's weight and spring
+           back out at up to 0.3 m/s after a touchdown, which no rubber foot does (docs/simulation-realism.md). -->
       <default class="foot">
-        <geom type="sphere" size="0.02" group="1" contype="2" conaffinity="1" priority="1"
+        <geom type="sphere" size="0.02" group="1" contype="2" conaffinity="1" priority="1" solref="0.005 1"
               friction="0.8 0.02 0.01" condim="3" rgba="0.1 0.1 0.1 1" mass="0"/>
       </default>
       <!-- The touch sensor reads contacts inside this site: slightly larger than the foot. -->

@@ -21,6 +21,17 @@ RobotState standingState(double height) {
   return s;
 }
 
+// A sensor sample that passes the sensor check: standing joints and a live IMU (a real
+// IMU never repeats a reading bit for bit).
+SensorData plausibleSample(double t) {
+  SensorData s;
+  s.time = t;
+  s.q = standingState(0.3).q;
+  s.imu_accel_body = Vec3(0.0, 0.0, 9.81);
+  s.imu_gyro_body = Vec3(1e-4 * std::sin(1e3 * t), 0.0, 0.0);
+  return s;
+}
+
 TEST(SafetyMonitor, TripsOnTiltHeightAndNonFiniteState) {
   SafetyConfig config;
   {
@@ -53,6 +64,15 @@ TEST(SafetyMonitor, TripsOnTiltHeightAndNonFiniteState) {
     s.qd[4] = NAN;
     EXPECT_EQ(m.checkState(s, 0.05, false), SafetyFault::kNonFiniteState);
   }
+}
+
+TEST(SafetyMonitor, RejectedSamplesTripOnlyPastTheLimit) {
+  SafetyConfig config;
+  config.max_rejected_samples = 4;
+  SafetyMonitor m(config);
+  for (int n = 0; n <= 4; ++n) EXPECT_EQ(m.reportRejectedSamples(n, "x"), SafetyFault::kNone);
+  EXPECT_EQ(m.reportRejectedSamples(5, "gyro NaN"), SafetyFault::kSensorFault);
+  EXPECT_NE(m.detail().find("gyro NaN"), std::string::npos) << m.detail();
 }
 
 TEST(SafetyMonitor, WbcFailuresTripOnlyPastTheLimit) {
@@ -89,11 +109,7 @@ class ControllerSafety : public ::testing::Test {
   }
   LowCommand tickUntil(double t_end) {
     LowCommand cmd;
-    for (; t_ < t_end; t_ += 0.002) {
-      SensorData s;
-      s.time = t_;
-      cmd = controller_->tick(s);
-    }
+    for (; t_ < t_end; t_ += 0.002) cmd = controller_->tick(plausibleSample(t_));
     return cmd;
   }
   static void expectDamping(const LowCommand& cmd, double kd) {
@@ -134,6 +150,41 @@ TEST_F(ControllerSafety, DampsWhenTiltedBeyondTheLimit) {
   const LowCommand cmd = tickUntil(2.1);
   EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);
   EXPECT_EQ(controller_->safety().fault(), SafetyFault::kRollLimit);
+  expectDamping(cmd, ControllerConfig{}.safety.damping_kd);
+}
+
+// A few bad samples are rejected and counted; the estimator never sees them, and the
+// robot keeps standing on the held estimate.
+TEST_F(ControllerSafety, AShortSensorGlitchIsRejectedAndHeld) {
+  tickUntil(2.0);
+  ASSERT_EQ(controller_->mode(), behavior::Mode::kStand);
+  const int limit = ControllerConfig{}.safety.max_rejected_samples;
+  for (int k = 0; k < limit; ++k, t_ += 0.002) {
+    SensorData bad = plausibleSample(t_);
+    bad.imu_gyro_body.y() = NAN;
+    const LowCommand cmd = controller_->tick(bad);
+    EXPECT_EQ(controller_->info().sensor_issue, estimation::SensorIssue::kNonFinite);
+    for (const JointCommand& j : cmd.joints) EXPECT_TRUE(std::isfinite(j.tau_ff));
+  }
+  tickUntil(t_ + 0.1);
+  EXPECT_EQ(controller_->mode(), behavior::Mode::kStand);
+  EXPECT_EQ(controller_->sensorCheck().count(estimation::SensorIssue::kNonFinite), limit);
+  EXPECT_EQ(controller_->sensorCheck().consecutiveRejected(), 0);
+}
+
+// Past the limit of consecutive rejected samples the robot is damped, with the cause.
+TEST_F(ControllerSafety, PersistentBadSensorDataDamps) {
+  tickUntil(2.0);
+  ASSERT_EQ(controller_->mode(), behavior::Mode::kStand);
+  LowCommand cmd;
+  for (int k = 0; k < 20; ++k, t_ += 0.002) {
+    SensorData bad = plausibleSample(t_);
+    bad.q[jointIndex(Leg::FL, JointRole::Calf)] = 1.0;  // the knee cannot bend forward
+    cmd = controller_->tick(bad);
+  }
+  EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);
+  EXPECT_EQ(controller_->safety().fault(), SafetyFault::kSensorFault);
+  EXPECT_NE(controller_->safety().detail().find("FL calf"), std::string::npos) << controller_->safety().detail();
   expectDamping(cmd, ControllerConfig{}.safety.damping_kd);
 }
 
@@ -183,12 +234,12 @@ TEST(ControllerMpcFailure, FailedSolvesNeverReachTheRobotAndEndInDamping) {
   controller.requestStart();
   double t = 0.0;
   auto tick = [&] {
-    SensorData s;
-    s.time = t;
+    const SensorData s = plausibleSample(t);
     t += 0.002;
     return controller.tick(s);
   };
-  while (controller.mode() != behavior::Mode::kStand) tick();
+  while (controller.mode() != behavior::Mode::kStand && t < 10.0) tick();
+  ASSERT_EQ(controller.mode(), behavior::Mode::kStand);
   const double stand_start = t;
   // The first 10 updates succeed; then every update fails. The last good plan (horizon
   // 20 x 0.025 s = 0.5 s) keeps being used, with its forces held, until it runs out.

@@ -1,7 +1,8 @@
 // Tests of the simulated Go1 on the flat scene: loading and its errors, sensors against
 // ground truth, the Unitree motor law with saturation, the command delay, rejected
 // commands, external forces and force fields (checked against the momentum they must
-// add to the free-flying robot), sensor noise statistics, and the weight on the feet.
+// add to the free-flying robot), sensor-model statistics, and the weight on the feet. The sensor-model, motor-model and
+// model-mismatch pieces have their own tests (test_sensor_model.cpp, test_model_mismatch.cpp).
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
@@ -23,10 +24,9 @@ constexpr double kCalfTorqueLimit = 35.55;     // N m, Go1 knee motor
 const Vec3 kLyingJoints(0.0, 1.25, -2.7);      // the scene's "lying" keyframe, per leg
 const Vec3 kStandJoints(0.0, 0.8, -1.6);       // the scene's "stand" keyframe, per leg
 
+// The physics tests use exact sensors, no delay and the fixed torque limit only.
 MujocoRobotConfig sceneConfig(const std::string& keyframe = "lying") {
-  MujocoRobotConfig c;
-  c.scene_path = test::flatScene();
-  c.initial_keyframe = keyframe;
+  MujocoRobotConfig c = MujocoRobotConfig::ideal(test::flatScene(), keyframe);
   c.physics_dt = kDt;
   return c;
 }
@@ -537,15 +537,15 @@ TEST(MujocoRobotForces, NonFiniteForceFieldOutputIsIgnored) {
   EXPECT_LT(linearMomentum(robot).head<2>().norm(), 1e-9);
 }
 
-// ---- Sensor noise ----
+// ---- Sensor model inside the robot ----
 
-SensorNoise someNoise() {
-  SensorNoise n;
-  n.gyro_std = 0.02;
-  n.accel_std = 0.1;
-  n.joint_pos_std = 0.002;
-  n.joint_vel_std = 0.05;
-  n.foot_force_std = 3.0;
+SensorModelConfig someNoise() {
+  SensorModelConfig n = SensorModelConfig::ideal();
+  n.gyro_noise = 0.02;
+  n.accel_noise = 0.1;
+  n.joint_pos_noise = 0.002;
+  n.joint_vel_noise = 0.05;
+  n.foot_force_noise = 3.0;
   return n;
 }
 
@@ -556,7 +556,7 @@ bool sameReading(const SensorData& a, const SensorData& b) {
 
 TEST(MujocoRobotNoise, SameSeedSameReadingsOtherSeedOtherReadings) {
   MujocoRobotConfig c = sceneConfig("stand");
-  c.noise = someNoise();
+  c.sensors = someNoise();
   c.seed = 7;
   MujocoRobot a(c), b(c);
   c.seed = 8;
@@ -568,13 +568,27 @@ TEST(MujocoRobotNoise, SameSeedSameReadingsOtherSeedOtherReadings) {
     EXPECT_NE(ra.imu_gyro_body, ro.imu_gyro_body) << "read " << k;
     EXPECT_NE(ra.q, ro.q) << "read " << k;
     EXPECT_NE(ra.q, a.groundTruth().state.q) << "no noise was added";
+    EXPECT_EQ(a.readExact().q, a.groundTruth().state.q);
   }
+}
+
+TEST(MujocoRobotNoise, TheDefaultConfigurationIsRealistic) {
+  MujocoRobotConfig c;
+  c.scene_path = test::flatScene();
+  MujocoRobot robot(c);
+  robot.step(0.01);
+  EXPECT_GT(c.command_delay, 0.0);
+  EXPECT_TRUE(c.motors.torque_speed_limit);
+  const SensorData exact = robot.readExact(), real = robot.read();
+  EXPECT_NE(exact.imu_gyro_body, real.imu_gyro_body);
+  EXPECT_NE(exact.q, real.q);
+  EXPECT_NE(exact.qd, real.qd);
 }
 
 TEST(MujocoRobotNoise, NoiseDoesNotChangeThePhysics) {
   MujocoRobotConfig c = sceneConfig("stand");
   MujocoRobot exact(c);
-  c.noise = someNoise();
+  c.sensors = SensorModelConfig{};  // every default imperfection
   MujocoRobot noisy(c);
   for (int k = 0; k < 50; ++k) {
     for (MujocoRobot* r : {&exact, &noisy}) {
@@ -602,31 +616,28 @@ Stats stats(const std::vector<double>& x) {
 
 TEST(MujocoRobotNoise, StandardDeviationsMatchTheConfiguration) {
   MujocoRobotConfig c = sceneConfig("lying");
-  c.noise = someNoise();
+  c.sensors = someNoise();
   MujocoRobot robot(c);
   robot.step(0.05);
-  const GroundTruth g = robot.groundTruth();
-  const mjModel* m = robot.mujocoModel();
-  const int acc = mj_name2id(m, mjOBJ_SENSOR, "imu_acc");
-  const Vec3 accel_exact(robot.mujocoData()->sensordata + m->sensor_adr[acc]);
+  const SensorData exact = robot.readExact();
   std::vector<double> gyro, accel, q, qd;
   for (int k = 0; k < 2000; ++k) {  // the state does not change between reads
     const SensorData s = robot.read();
     for (int i = 0; i < 3; ++i) {
-      gyro.push_back(s.imu_gyro_body[i] - g.state.omega_body[i]);
-      accel.push_back(s.imu_accel_body[i] - accel_exact[i]);
+      gyro.push_back(s.imu_gyro_body[i] - exact.imu_gyro_body[i]);
+      accel.push_back(s.imu_accel_body[i] - exact.imu_accel_body[i]);
     }
     for (int i = 0; i < kNumJoints; ++i) {
-      q.push_back(s.q[i] - g.state.q[i]);
-      qd.push_back(s.qd[i] - g.state.qd[i]);
+      q.push_back(s.q[i] - exact.q[i]);
+      qd.push_back(s.qd[i] - exact.qd[i]);
     }
   }
-  const SensorNoise n = someNoise();
+  const SensorModelConfig n = someNoise();
   const std::vector<std::pair<const char*, std::pair<const std::vector<double>*, double>>> channels = {
-      {"gyro", {&gyro, n.gyro_std}},
-      {"accel", {&accel, n.accel_std}},
-      {"joint_pos", {&q, n.joint_pos_std}},
-      {"joint_vel", {&qd, n.joint_vel_std}}};
+      {"gyro", {&gyro, n.gyro_noise}},
+      {"accel", {&accel, n.accel_noise}},
+      {"joint_pos", {&q, n.joint_pos_noise}},
+      {"joint_vel", {&qd, n.joint_vel_noise}}};
   for (const auto& [name, channel] : channels) {
     const Stats s = stats(*channel.first);
     const double expected_std = channel.second;
@@ -634,6 +645,70 @@ TEST(MujocoRobotNoise, StandardDeviationsMatchTheConfiguration) {
     // Zero mean: within 5 standard errors.
     EXPECT_LT(std::abs(s.mean), 5.0 * expected_std / std::sqrt(static_cast<double>(s.n))) << name;
   }
+}
+
+TEST(MujocoRobotNoise, BadSensorSettingsAreNamed) {
+  MujocoRobotConfig c = sceneConfig();
+  c.sensors.gyro_noise = -1.0;
+  EXPECT_RUNTIME_ERROR_NAMING(MujocoRobot robot(c), "gyro_noise");
+  c = sceneConfig();
+  c.motors.corner_fraction = 1.5;
+  EXPECT_RUNTIME_ERROR_NAMING(MujocoRobot robot(c), "corner_fraction");
+  c = sceneConfig();
+  c.mismatch.payload_mass = 50.0;
+  EXPECT_RUNTIME_ERROR_NAMING(MujocoRobot robot(c), "payload_mass");
+  c = sceneConfig();
+  SensorFault fault;
+  fault.leg = 7;
+  c.sensor_faults.push_back(fault);
+  EXPECT_RUNTIME_ERROR_NAMING(MujocoRobot robot(c), "leg");
+}
+
+// ---- Torque-speed limit inside the robot ----
+
+TEST(MujocoRobotMotors, TorqueSpeedLimitCutsMotoringTorqueAtSpeed) {
+  // The robot in the air, a hip driven by its full torque: once the hip is faster than
+  // the corner speed the motor applies the envelope's reduced torque.
+  MujocoRobotConfig c = sceneConfig("stand");
+  c.motors.torque_speed_limit = true;
+  MujocoRobot robot(c);
+  liftIntoTheAir(robot);
+  const int j = jointIndex(Leg::FR, JointRole::Hip);
+  LowCommand cmd = limp();
+  cmd.joints[j].tau_ff = kHipThighTorqueLimit;
+  robot.write(cmd);
+  const double corner = c.motors.corner_fraction * c.motors.no_load_speed[0];
+  int above_corner = 0;
+  double least_torque = kHipThighTorqueLimit;
+  for (int k = 0; k < 40 && robot.groundTruth().state.q[j] < 0.8; ++k) {
+    const double qd = robot.groundTruth().state.qd[j];
+    robot.step(kDt);
+    const double tau = robot.readExact().tau_est[j];
+    const double expected =
+        saturateMotorTorque(kHipThighTorqueLimit, qd, kHipThighTorqueLimit, c.motors.no_load_speed[0], c.motors.corner_fraction);
+    EXPECT_NEAR(tau, expected, 1e-9) << "step " << k;
+    if (qd > corner) {
+      ++above_corner;
+      EXPECT_LT(tau, kHipThighTorqueLimit) << "step " << k;
+      least_torque = std::min(least_torque, tau);
+    }
+  }
+  EXPECT_GT(above_corner, 2) << "the hip never got past the corner speed";
+  EXPECT_LT(least_torque, kHipThighTorqueLimit - 2.0) << "the envelope never cut the torque noticeably";
+}
+
+// ---- Model mismatch inside the robot ----
+
+TEST(MujocoRobotMismatch, PayloadAddsMassAndTheControllerModelIsUntouched) {
+  MujocoRobotConfig c = sceneConfig("stand");
+  const double nominal = mj_getTotalmass(MujocoRobot(c).mujocoModel());
+  c.mismatch.payload_mass = 2.0;
+  MujocoRobot heavy(c);
+  EXPECT_NEAR(mj_getTotalmass(heavy.mujocoModel()), nominal + 2.0, 1e-9);
+  // The weight on the feet grows by the payload once the robot has settled.
+  heavy.write(holdJoints(perLeg(kStandJoints), 80.0, 2.0));
+  heavy.step(1.0);
+  EXPECT_NEAR(heavy.readExact().foot_force.sum(), (nominal + 2.0) * 9.81, 0.05 * (nominal + 2.0) * 9.81);
 }
 
 // ---- Weight on the feet ----

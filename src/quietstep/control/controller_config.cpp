@@ -113,6 +113,36 @@ void readRoot(ConfigReader& r, ControllerConfig& c) {
     s.read("min_height", c.safety.min_height, 0.0, 0.3);
     s.read("max_wbc_failures", c.safety.max_wbc_failures, 0, 100);
     s.read("damping_kd", c.safety.damping_kd, 0.1, 20.0);
+    s.read("max_rejected_samples", c.safety.max_rejected_samples, 0, 500);
+    s.rejectUnknownKeys();
+  }
+  {
+    ConfigReader s = r.child("kalman");
+    estimation::KalmanFilterConfig& k = c.kalman;
+    s.read("imu_process_noise_position", k.imu_process_noise_position, 1e-9, 100.0);
+    s.read("imu_process_noise_velocity", k.imu_process_noise_velocity, 1e-9, 100.0);
+    s.read("foot_process_noise_position", k.foot_process_noise_position, 1e-9, 100.0);
+    s.read("foot_sensor_noise_position", k.foot_sensor_noise_position, 1e-9, 100.0);
+    s.read("foot_sensor_noise_velocity", k.foot_sensor_noise_velocity, 1e-9, 100.0);
+    s.read("foot_height_sensor_noise", k.foot_height_sensor_noise, 1e-9, 100.0);
+    s.read("foot_radius", k.foot_radius, 0.0, 0.1);
+    s.read("rolling_feet", k.rolling_feet);
+    s.read("contact_force_threshold", k.contact_force_threshold, 0.1, 500.0);
+    s.read("stance_ramp_fraction", k.stance_ramp_fraction, 0.01, 0.5);
+    s.read("measured_contact_trust", k.measured_contact_trust, 0.0, 1.0);
+    s.read("low_trust_noise_gain", k.low_trust_noise_gain, 0.0, 1e6);
+    s.rejectUnknownKeys();
+  }
+  {
+    ConfigReader s = r.child("sensor_check");
+    estimation::SensorCheckConfig& k = c.sensor_check;
+    s.read("max_gyro", k.max_gyro, 1.0, 100.0);
+    s.read("max_accel", k.max_accel, 10.0, 1000.0);
+    s.read("quaternion_norm_tolerance", k.quaternion_norm_tolerance, 1e-6, 0.5);
+    s.read("joint_limit_margin", k.joint_limit_margin, 0.0, 1.0);
+    s.read("max_joint_speed", k.max_joint_speed, 1.0, 200.0);
+    s.read("max_foot_force", k.max_foot_force, 1.0, 1e5);
+    s.read("frozen_imu_samples", k.frozen_imu_samples, 2, 10000);
     s.rejectUnknownKeys();
   }
   {
@@ -188,7 +218,24 @@ std::string echo(const ControllerConfig& c) {
     << ", stand_pose: " << c.stand_up.stand_pose.transpose().format(row) << "}\n";
   s << "safety: {max_roll: " << c.safety.max_roll << ", max_pitch: " << c.safety.max_pitch
     << ", min_height: " << c.safety.min_height << ", max_wbc_failures: " << c.safety.max_wbc_failures
-    << ", damping_kd: " << c.safety.damping_kd << "}\n";
+    << ", damping_kd: " << c.safety.damping_kd << ", max_rejected_samples: " << c.safety.max_rejected_samples
+    << "}\n";
+  const estimation::KalmanFilterConfig& f = c.kalman;
+  s << "kalman: {imu_process_noise_position: " << f.imu_process_noise_position
+    << ", imu_process_noise_velocity: " << f.imu_process_noise_velocity
+    << ", foot_process_noise_position: " << f.foot_process_noise_position
+    << ", foot_sensor_noise_position: " << f.foot_sensor_noise_position
+    << ", foot_sensor_noise_velocity: " << f.foot_sensor_noise_velocity
+    << ", foot_height_sensor_noise: " << f.foot_height_sensor_noise << ", foot_radius: " << f.foot_radius
+    << ", rolling_feet: " << (f.rolling_feet ? "true" : "false")
+    << ", contact_force_threshold: " << f.contact_force_threshold << ", stance_ramp_fraction: " << f.stance_ramp_fraction
+    << ", measured_contact_trust: " << f.measured_contact_trust << ", low_trust_noise_gain: " << f.low_trust_noise_gain
+    << "}\n";
+  const estimation::SensorCheckConfig& k = c.sensor_check;
+  s << "sensor_check: {max_gyro: " << k.max_gyro << ", max_accel: " << k.max_accel
+    << ", quaternion_norm_tolerance: " << k.quaternion_norm_tolerance << ", joint_limit_margin: " << k.joint_limit_margin
+    << ", max_joint_speed: " << k.max_joint_speed << ", max_foot_force: " << k.max_foot_force
+    << ", frozen_imu_samples: " << k.frozen_imu_samples << "}\n";
   s << "command_limits: {max_vx: " << c.command_limits.max_vx << ", max_vy: " << c.command_limits.max_vy
     << ", max_yaw_rate: " << c.command_limits.max_yaw_rate << ", max_accel: " << c.command_limits.max_accel
     << ", max_yaw_accel: " << c.command_limits.max_yaw_accel << "}\n";

@@ -7,6 +7,8 @@
 
 #include "quietstep/behavior/velocity_command.h"
 #include "quietstep/common/types.h"
+#include "quietstep/estimation/linear_kalman_filter.h"
+#include "quietstep/estimation/sensor_check.h"
 
 namespace quietstep::control {
 
@@ -85,6 +87,7 @@ struct SafetyConfig {
   double max_pitch = 0.7;   // rad
   double min_height = 0.12; // m, trunk origin above the ground
   int max_wbc_failures = 5; // consecutive ticks holding the last command before damping
+  int max_rejected_samples = 10;  // consecutive rejected sensor samples (20 ms) before damping
   double damping_kd = 2.0;  // joint damping of the safe mode
 };
 
@@ -102,6 +105,8 @@ struct ControllerConfig {
   JointGains swing_gains;
   StandUpConfig stand_up;
   SafetyConfig safety;
+  estimation::SensorCheckConfig sensor_check;
+  estimation::KalmanFilterConfig kalman;  // the state estimator (estimation/linear_kalman_filter.h)
   behavior::VelocityLimits command_limits;
   double min_stand_time = 0.5;  // s in stand before walking
 };

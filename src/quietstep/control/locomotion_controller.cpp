@@ -71,6 +71,7 @@ LocomotionController::LocomotionController(ControllerConfig config, std::shared_
       command_filter_(config_.command_limits),
       safety_(config_.safety),
       stand_up_(config_.stand_up),
+      sensor_check_(config_.sensor_check, model_->jointLowerLimits(), model_->jointUpperLimits()),
       wbic_(wbicParams(config_.wbic)) {
   validate(config_);
   if (!mpc_runner_) throw std::invalid_argument("LocomotionController: no MPC runner");
@@ -102,12 +103,18 @@ double LocomotionController::heightAboveFeet(const RobotState& state) const {
 LowCommand LocomotionController::tick(const SensorData& sensors) {
   const double t = sensors.time;
   estimation::ContactExpectation expectation;
+  // Out of the walk every foot stands still: mid-stance, no transition for the estimator's trust ramp.
+  const bool walking = fsm_.mode() == behavior::Mode::kWalk;
   for (Leg leg : kAllLegs) {
     expectation.stance[legIndex(leg)] = footsteps_->target(leg).stance;
-    expectation.stance_progress[legIndex(leg)] = footsteps_->target(leg).stance_progress;
+    expectation.stance_progress[legIndex(leg)] = walking ? footsteps_->target(leg).stance_progress : 0.5;
   }
-  estimator_->update(sensors, expectation);
-  foot_force_ = sensors.foot_force;
+  // A rejected sample never reaches the estimator: the last estimate is held.
+  const estimation::SensorIssue issue = sensor_check_.check(sensors);
+  if (issue == estimation::SensorIssue::kNone) {
+    estimator_->update(sensors, expectation);
+    foot_force_ = sensors.foot_force;
+  }
   const RobotState& state = estimator_->state();
   if (state.position_world.allFinite() && state.orientation.coeffs().allFinite() && state.q.allFinite() &&
       state.qd.allFinite())
@@ -115,6 +122,8 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
 
   info_ = TickInfo{};
   info_.time = t;
+  info_.sensor_issue = issue;
+  safety_.reportRejectedSamples(sensor_check_.consecutiveRejected(), sensor_check_.lastDetail());
   const behavior::Mode before = fsm_.mode();
   const bool posture = before == behavior::Mode::kStand || before == behavior::Mode::kWalk;
   safety_.checkState(state, heightAboveFeet(state), posture);

@@ -14,6 +14,7 @@
 #include "quietstep/control/footstep_planner.h"
 #include "quietstep/control/safety_monitor.h"
 #include "quietstep/control/stand_up.h"
+#include "quietstep/estimation/sensor_check.h"
 #include "quietstep/estimation/state_estimator.h"
 #include "quietstep/mpc/mpc_runner.h"
 #include "quietstep/wbc/wbic.h"
@@ -40,6 +41,7 @@ struct TickInfo {
   double wbc_time_s = 0.0;
   bool wbc_ok = true;
   SafetyFault fault = SafetyFault::kNone;
+  estimation::SensorIssue sensor_issue = estimation::SensorIssue::kNone;  // of this tick's sample
 };
 
 class LocomotionController {
@@ -62,6 +64,7 @@ class LocomotionController {
   const TickInfo& info() const { return info_; }
   const RobotState& estimatedState() const { return estimator_->state(); }
   const SafetyMonitor& safety() const { return safety_; }
+  const estimation::SensorCheck& sensorCheck() const { return sensor_check_; }
   const mpc::MpcRunner& mpcRunner() const { return *mpc_runner_; }
   const ControllerConfig& config() const { return config_; }
 
@@ -83,6 +86,7 @@ class LocomotionController {
   behavior::VelocityCommandFilter command_filter_;
   SafetyMonitor safety_;
   StandUp stand_up_;
+  estimation::SensorCheck sensor_check_;
   std::unique_ptr<FootstepPlanner> footsteps_;
   wbc::Wbic wbic_;
 

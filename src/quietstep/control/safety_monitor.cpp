@@ -16,6 +16,7 @@ std::string_view toString(SafetyFault fault) {
     case SafetyFault::kLowHeight: return "low_height";
     case SafetyFault::kWbcFailure: return "wbc_failure";
     case SafetyFault::kMpcFailure: return "mpc_failure";
+    case SafetyFault::kSensorFault: return "sensor_fault";
   }
   return "unknown";
 }
@@ -63,6 +64,13 @@ SafetyFault SafetyMonitor::reportWbc(bool ok) {
 
 SafetyFault SafetyMonitor::reportMpcUnavailable() {
   return trip(SafetyFault::kMpcFailure, "no usable MPC solution");
+}
+
+SafetyFault SafetyMonitor::reportRejectedSamples(int consecutive, const std::string& last_detail) {
+  if (consecutive > config_.max_rejected_samples)
+    return trip(SafetyFault::kSensorFault,
+                std::to_string(consecutive) + " consecutive sensor samples rejected; last: " + last_detail);
+  return fault_;
 }
 
 }  // namespace quietstep::control

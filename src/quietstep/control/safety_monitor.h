@@ -9,7 +9,8 @@
 
 namespace quietstep::control {
 
-enum class SafetyFault { kNone, kNonFiniteState, kRollLimit, kPitchLimit, kLowHeight, kWbcFailure, kMpcFailure };
+enum class SafetyFault { kNone, kNonFiniteState, kRollLimit, kPitchLimit, kLowHeight, kWbcFailure, kMpcFailure,
+                         kSensorFault };
 std::string_view toString(SafetyFault fault);
 
 class SafetyMonitor {
@@ -21,6 +22,8 @@ class SafetyMonitor {
   // Counts consecutive whole-body-controller failures; trips past the limit.
   SafetyFault reportWbc(bool ok);
   SafetyFault reportMpcUnavailable();
+  // Trips when more than the allowed number of sensor samples in a row were rejected.
+  SafetyFault reportRejectedSamples(int consecutive, const std::string& last_detail);
 
   bool tripped() const { return fault_ != SafetyFault::kNone; }
   SafetyFault fault() const { return fault_; }

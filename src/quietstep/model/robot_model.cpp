@@ -55,6 +55,9 @@ RobotModel::~RobotModel() {
 void RobotModel::readGeometry() {
   trunk_body_ = requireId(model_, mjOBJ_BODY, "trunk");
   total_mass_ = mj_getTotalmass(model_);
+  // The IMU's position on the trunk (its accelerometer reads the acceleration of that point).
+  const int imu = mj_name2id(model_, mjOBJ_SITE, "imu");
+  if (imu >= 0 && model_->site_bodyid[imu] == trunk_body_) imu_position_body_ = Vec3(model_->site_pos + 3 * imu);
   for (Leg leg : kAllLegs) {
     for (JointRole role : kAllJointRoles) {
       const int j = requireId(model_, mjOBJ_JOINT, jointName(leg, role));

@@ -71,6 +71,8 @@ class RobotModel {
   std::array<Vec3, kNumLegs> footPositionsBody(const Vec12& q);
 
   const LegGeometry& legGeometry(Leg leg) const { return legs_[legIndex(leg)]; }
+  // The "imu" site in the trunk frame (zero if the model has none on the trunk).
+  const Vec3& imuPositionBody() const { return imu_position_body_; }
   const Vec12& jointLowerLimits() const { return q_min_; }
   const Vec12& jointUpperLimits() const { return q_max_; }
   const Vec12& torqueLimits() const { return tau_max_; }
@@ -96,6 +98,7 @@ class RobotModel {
   int trunk_body_ = -1;
   double total_mass_ = 0.0;
   std::array<LegGeometry, kNumLegs> legs_;
+  Vec3 imu_position_body_ = Vec3::Zero();
   Vec12 q_min_, q_max_, tau_max_;
 
   Mat18 mass_matrix_, mass_matrix_inverse_;

@@ -33,13 +33,39 @@ bool finiteCommand(const LowCommand& c) {
   return true;
 }
 
+// The sensor model's configuration errors as the simulator's.
+SensorModel makeSensorModel(const MujocoRobotConfig& config) {
+  try {
+    return SensorModel(config.sensors, config.seed);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("sim: ") + e.what());
+  }
+}
+
 }  // namespace
 
-MujocoRobot::MujocoRobot(const MujocoRobotConfig& config) : config_(config), rng_(config.seed) {
+MujocoRobotConfig MujocoRobotConfig::ideal(const std::string& scene_path, const std::string& keyframe) {
+  MujocoRobotConfig c;
+  c.scene_path = scene_path;
+  c.initial_keyframe = keyframe;
+  c.command_delay = 0.0;
+  c.sensors = SensorModelConfig::ideal();
+  c.motors.torque_speed_limit = false;
+  return c;
+}
+
+MujocoRobot::MujocoRobot(const MujocoRobotConfig& config) : config_(config), sensor_model_(makeSensorModel(config)) {
   if (!(config.physics_dt > 0.0 && config.physics_dt <= 0.01))
     throw std::runtime_error("sim: physics_dt must be in (0, 0.01] s");
   if (!(config.command_delay >= 0.0 && config.command_delay <= 0.1))
     throw std::runtime_error("sim: command_delay must be in [0, 0.1] s");
+  try {
+    config.motors.validate();
+    config.mismatch.validate();
+    for (const SensorFault& fault : config.sensor_faults) sensor_model_.addFault(fault);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("sim: ") + e.what());
+  }
   char error[1000] = "";
   model_ = mj_loadXML(config.scene_path.c_str(), nullptr, error, sizeof(error));
   if (model_ == nullptr) throw std::runtime_error("sim: cannot load scene '" + config.scene_path + "': " + error);
@@ -47,6 +73,9 @@ MujocoRobot::MujocoRobot(const MujocoRobotConfig& config) : config_(config), rng
   data_ = mj_makeData(model_);
   try {
     lookUpIds();
+    // Before the keyframe reset: mj_setConst (inside) recomputes constants at qpos0.
+    if (config.mismatch.any())
+      applyModelMismatch(config.mismatch, model_, data_, trunk_body_, foot_geom_.data(), kNumLegs);
     if (!config.initial_keyframe.empty()) {
       const int key = requireId(model_, mjOBJ_KEY, config.initial_keyframe, "keyframe");
       mj_resetDataKeyframe(model_, data_, key);
@@ -97,7 +126,13 @@ void MujocoRobot::write(const LowCommand& command) {
 
 void MujocoRobot::step(double duration) {
   const long steps = std::lround(duration / config_.physics_dt);
-  for (long s = 0; s < steps; ++s) physicsStep();
+  Vec3 accel_sum = Vec3::Zero();
+  for (long s = 0; s < steps; ++s) {
+    physicsStep();
+    // mj_step's sensors are those of the step just taken (computed before integrating).
+    accel_sum += Vec3(data_->sensordata + model_->sensor_adr[sensor_acc_]);
+  }
+  if (steps > 0) mean_accel_ = accel_sum / static_cast<double>(steps);
   // mj_step leaves derived quantities (sensors, contacts, site poses) one step
   // behind the state; recompute them so read() and groundTruth() agree with qpos.
   mj_forward(model_, data_);
@@ -120,7 +155,11 @@ void MujocoRobot::applyMotorLaw() {
     const double qd = data_->qvel[qvel_adr_[i]];
     const int a = actuator_[i];
     const double limit = model_->actuator_ctrlrange[2 * a + 1];
-    const double tau = std::clamp(motorTorque(active_.joints[i], q, qd), -limit, limit);
+    const double tau =
+        config_.motors.torque_speed_limit
+            ? saturateMotorTorque(motorTorque(active_.joints[i], q, qd), qd, limit, config_.motors.no_load_speed[i % 3],
+                                  config_.motors.corner_fraction)
+            : std::clamp(motorTorque(active_.joints[i], q, qd), -limit, limit);
     data_->ctrl[a] = tau;
     applied_torque_[i] = tau;
   }
@@ -179,34 +218,25 @@ void MujocoRobot::addForceField(const std::string& body, const Vec3& point_body,
   fields_.push_back({requireId(model_, mjOBJ_BODY, body, "body"), point_body, std::move(field)});
 }
 
-SensorData MujocoRobot::read() {
+SensorData MujocoRobot::readExact() const {
   SensorData s;
   s.time = data_->time;
   const mjtNum* quat = data_->sensordata + model_->sensor_adr[sensor_quat_];
   s.imu_orientation = Quat(quat[0], quat[1], quat[2], quat[3]).normalized();
   s.imu_gyro_body = Vec3(data_->sensordata + model_->sensor_adr[sensor_gyro_]);
-  s.imu_accel_body = Vec3(data_->sensordata + model_->sensor_adr[sensor_acc_]);
+  // Contact impulses last one physics step: the accelerometer reports the mean over the
+  // last step() (an IMU's anti-aliasing filter), not a 500 Hz sample of 1 ms spikes.
+  s.imu_accel_body = mean_accel_ ? *mean_accel_ : Vec3(data_->sensordata + model_->sensor_adr[sensor_acc_]);
   for (int i = 0; i < kNumJoints; ++i) {
     s.q[i] = data_->qpos[qpos_adr_[i]];
     s.qd[i] = data_->qvel[qvel_adr_[i]];
   }
   s.tau_est = applied_torque_;
   for (Leg leg : kAllLegs) s.foot_force[legIndex(leg)] = data_->sensordata[model_->sensor_adr[foot_sensor_[legIndex(leg)]]];
-
-  const SensorNoise& n = config_.noise;
-  std::normal_distribution<double> normal(0.0, 1.0);
-  auto noisy = [&](double std) { return std > 0.0 ? std * normal(rng_) : 0.0; };
-  for (int k = 0; k < 3; ++k) {
-    s.imu_gyro_body[k] += noisy(n.gyro_std);
-    s.imu_accel_body[k] += noisy(n.accel_std);
-  }
-  for (int i = 0; i < kNumJoints; ++i) {
-    s.q[i] += noisy(n.joint_pos_std);
-    s.qd[i] += noisy(n.joint_vel_std);
-  }
-  for (int l = 0; l < kNumLegs; ++l) s.foot_force[l] = std::max(0.0, s.foot_force[l] + noisy(n.foot_force_std));
   return s;
 }
+
+SensorData MujocoRobot::read() { return sensor_model_.apply(readExact()); }
 
 GroundTruth MujocoRobot::groundTruth() const {
   GroundTruth g;

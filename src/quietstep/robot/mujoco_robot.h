@@ -6,33 +6,36 @@
 #include <deque>
 #include <functional>
 #include <memory>
-#include <random>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "quietstep/common/legs.h"
+#include "quietstep/robot/model_mismatch.h"
+#include "quietstep/robot/motor_model.h"
 #include "quietstep/robot/robot_interface.h"
+#include "quietstep/robot/sensor_model.h"
 
 struct mjModel_;
 struct mjData_;
 
 namespace quietstep::robot {
 
-struct SensorNoise {
-  double gyro_std = 0.0;        // rad/s
-  double accel_std = 0.0;       // m/s^2
-  double joint_pos_std = 0.0;   // rad
-  double joint_vel_std = 0.0;   // rad/s
-  double foot_force_std = 0.0;  // N
-};
-
+// Defaults are Go1-like (docs/simulation-realism.md): realistic sensors, a 3 ms command
+// delay and the motors' torque-speed limit. `ideal()` switches every imperfection off.
 struct MujocoRobotConfig {
   std::string scene_path;             // MJCF scene including the robot
   double physics_dt = 0.001;          // s, also the motor-law rate
-  double command_delay = 0.0;         // s, from write() to the motors
-  SensorNoise noise;                  // all zero: exact sensors
-  unsigned seed = 1;                  // for the noise
+  double command_delay = 0.003;       // s, from write() to the motors
+  SensorModelConfig sensors;          // noise, biases, quantisation, dead band
+  MotorModelConfig motors;            // torque-speed limit
+  ModelMismatch mismatch;             // the simulated robot vs the controller's model
+  std::vector<SensorFault> sensor_faults;
+  unsigned seed = 1;                  // for the sensor model
   std::string initial_keyframe = "lying";  // keyframe of the scene to start from ("" = model default)
+
+  // Exact sensors, no delay, torque limit only: for tests of the physics itself.
+  static MujocoRobotConfig ideal(const std::string& scene_path, const std::string& keyframe = "lying");
 };
 
 // A force applied at a point of a body during [start, start + duration).
@@ -61,7 +64,11 @@ class MujocoRobot final : public RobotInterface {
   MujocoRobot(const MujocoRobot&) = delete;
   MujocoRobot& operator=(const MujocoRobot&) = delete;
 
+  // The sensor reading with the configured imperfections and faults.
   SensorData read() override;
+  // The exact reading of the MuJoCo sensors (what read() starts from); the accelerometer
+  // is the mean over the last step().
+  SensorData readExact() const;
   // Non-finite fields make the whole command a damping command (counted).
   void write(const LowCommand& command) override;
 
@@ -107,8 +114,9 @@ class MujocoRobot final : public RobotInterface {
   std::vector<std::pair<int, ExternalForce>> forces_;
   std::vector<ForceFieldEntry> fields_;
   Vec12 applied_torque_ = Vec12::Zero();
+  std::optional<Vec3> mean_accel_;  // accelerometer mean over the last step()
   int rejected_commands_ = 0;
-  std::mt19937 rng_;
+  SensorModel sensor_model_;
 
   // Indices into the model.
   int trunk_body_ = -1;

@@ -25,7 +25,12 @@ void CsvLog::writeHeader() {
   for (Leg leg : kAllLegs) out_ << ",contact_" << legName(leg);
   for (Leg leg : kAllLegs) out_ << ",force_" << legName(leg);
   for (Leg leg : kAllLegs) out_ << ",planned_stance_" << legName(leg);
-  out_ << ",cmd_vx,cmd_vy,cmd_yaw_rate,mpc_updated,mpc_solve_ms,wbc_ms\n";
+  out_ << ",cmd_vx,cmd_vy,cmd_yaw_rate,mpc_updated,mpc_solve_ms,wbc_ms";
+  // The controller's estimate (at the sensor sample) and the sensor check's verdict.
+  out_ << ",est_x,est_y,est_z,est_roll,est_pitch,est_yaw,est_vx,est_vy,est_vz,sensor_issue";
+  for (Leg leg : kAllLegs)
+    for (const char* axis : {"x", "y", "z"}) out_ << ",foot_v" << axis << "_" << legName(leg);
+  out_ << "\n";
 }
 
 void CsvLog::write(const TickSample& s) {
@@ -44,8 +49,20 @@ void CsvLog::write(const TickSample& s) {
   for (int l = 0; l < kNumLegs; ++l) out_ << "," << s.truth->foot_normal_force[l];
   for (int l = 0; l < kNumLegs; ++l) out_ << "," << (s.info->planned_stance[l] ? 1 : 0);
   out_ << "," << s.info->command.vx << "," << s.info->command.vy << "," << s.info->command.yaw_rate << ","
-       << (s.info->mpc_updated ? 1 : 0) << "," << 1e3 * s.info->mpc_solve_time_s << "," << 1e3 * s.info->wbc_time_s
-       << "\n";
+       << (s.info->mpc_updated ? 1 : 0) << "," << 1e3 * s.info->mpc_solve_time_s << "," << 1e3 * s.info->wbc_time_s;
+  writeEstimate(s);
+}
+
+void CsvLog::writeEstimate(const TickSample& s) {
+  const RobotState& e = s.estimate != nullptr ? *s.estimate : s.truth->state;
+  const Vec3 rpy = so3::rollPitchYaw(e.rotation());
+  for (double v : {e.position_world.x(), e.position_world.y(), e.position_world.z(), rpy.x(), rpy.y(), rpy.z(),
+                   e.velocity_world.x(), e.velocity_world.y(), e.velocity_world.z()})
+    out_ << "," << v;
+  out_ << "," << estimation::toString(s.info->sensor_issue);
+  for (int l = 0; l < kNumLegs; ++l)
+    for (int k = 0; k < 3; ++k) out_ << "," << s.truth->foot_velocity_world[l][k];
+  out_ << "\n";
 }
 
 }  // namespace quietstep::sim

@@ -16,6 +16,7 @@ class CsvLog {
 
  private:
   void writeHeader();
+  void writeEstimate(const TickSample& s);
   std::ofstream out_;
 };
 

@@ -23,6 +23,7 @@ void RunMetrics::add(const TickSample& s) {
   sum_pitch_rate2_ += st.omega_body.y() * st.omega_body.y();
   max_roll_ = std::max(max_roll_, std::abs(rpy.x()));
   max_pitch_ = std::max(max_pitch_, std::abs(rpy.y()));
+  if (s.estimate != nullptr && s.truth_at_sample != nullptr) addEstimateError(*s.estimate, s.truth_at_sample->state);
   if (s.info->mpc_updated) {
     ++mpc_updates_;
     mpc_time_sum_ += s.info->mpc_solve_time_s;
@@ -40,6 +41,15 @@ void RunMetrics::add(const TickSample& s) {
   sum_yaw_rate_ += st.omegaWorld().z();
   sum_height_ += st.position_world.z();
   max_height_error_ = std::max(max_height_error_, std::abs(st.position_world.z() - commanded_height_));
+}
+
+void RunMetrics::addEstimateError(const RobotState& estimate, const RobotState& truth) {
+  // Body frame: what the controller acts on, and blind to the IMU's yaw drift.
+  const Vec3 velocity_error = estimate.velocityBody() - truth.velocityBody();
+  const double height_error = estimate.position_world.z() - truth.position_world.z();
+  sum_velocity_error2_ += velocity_error.squaredNorm();
+  sum_height_error2_ += height_error * height_error;
+  max_estimate_height_error_ = std::max(max_estimate_height_error_, std::abs(height_error));
 }
 
 void RunMetrics::finish(RunSummary& r) const {
@@ -61,6 +71,9 @@ void RunMetrics::finish(RunSummary& r) const {
   r.mpc_solve_time_mean_ms = mpc_updates_ > 0 ? 1e3 * mpc_time_sum_ / mpc_updates_ : 0.0;
   r.mpc_solve_time_max_ms = 1e3 * mpc_time_max_;
   r.wbc_time_mean_ms = wbc_samples_ > 0 ? 1e3 * wbc_time_sum_ / wbc_samples_ : 0.0;
+  r.estimate_velocity_rms_error_mps = std::sqrt(sum_velocity_error2_ / n);
+  r.estimate_height_rms_error_m = std::sqrt(sum_height_error2_ / n);
+  r.estimate_height_max_error_m = max_estimate_height_error_;
 }
 
 }  // namespace quietstep::sim

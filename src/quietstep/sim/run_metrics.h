@@ -16,6 +16,7 @@ class RunMetrics {
   void finish(RunSummary& summary) const;
 
  private:
+  void addEstimateError(const RobotState& estimate, const RobotState& truth);
   double steady_start_, commanded_height_;
   long samples_ = 0, steady_samples_ = 0, mpc_updates_ = 0, wbc_samples_ = 0;
   double sum_roll_rate2_ = 0, sum_pitch_rate2_ = 0, max_roll_ = 0, max_pitch_ = 0;
@@ -23,6 +24,8 @@ class RunMetrics {
   double mpc_time_sum_ = 0, mpc_time_max_ = 0, wbc_time_sum_ = 0;
   Vec3 first_position_ = Vec3::Zero(), last_position_ = Vec3::Zero();
   double last_phase_time_ = 0.0;
+  // Estimate against truth: body-frame velocity and height.
+  double sum_velocity_error2_ = 0, sum_height_error2_ = 0, max_estimate_height_error_ = 0;
 };
 
 }  // namespace quietstep::sim

@@ -44,6 +44,11 @@ std::string RunSummary::toJson() const {
     << "  \"mpc_solve_time_mean_ms\": " << mpc_solve_time_mean_ms << ",\n"
     << "  \"mpc_solve_time_max_ms\": " << mpc_solve_time_max_ms << ",\n"
     << "  \"wbc_time_mean_ms\": " << wbc_time_mean_ms << ",\n"
+    << "  \"estimator\": \"" << escape(estimator) << "\",\n"
+    << "  \"estimate_velocity_rms_error_mps\": " << estimate_velocity_rms_error_mps << ",\n"
+    << "  \"estimate_height_rms_error_m\": " << estimate_height_rms_error_m << ",\n"
+    << "  \"estimate_height_max_error_m\": " << estimate_height_max_error_m << ",\n"
+    << "  \"sensor_rejections\": " << sensor_rejections << ",\n"
     << "  \"wall_time_s\": " << wall_time_s << "\n"
     << "}\n";
   return s.str();

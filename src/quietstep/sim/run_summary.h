@@ -31,6 +31,11 @@ struct RunSummary {
   double mpc_solve_time_mean_ms = 0.0;
   double mpc_solve_time_max_ms = 0.0;
   double wbc_time_mean_ms = 0.0;
+  std::string estimator;                     // "kalman" or "ground-truth"
+  double estimate_velocity_rms_error_mps = 0.0;  // body-frame velocity, estimate vs truth
+  double estimate_height_rms_error_m = 0.0;
+  double estimate_height_max_error_m = 0.0;
+  double sensor_rejections = 0.0;            // samples the sensor check rejected (whole run)
   double wall_time_s = 0.0;
 
   std::string toJson() const;

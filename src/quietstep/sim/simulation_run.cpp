@@ -51,6 +51,10 @@ void validateOptions(const RunOptions& o) {
   if (!(o.drag_force >= 0.0 && o.drag_force <= 200.0)) throw std::runtime_error("run: --drag must be in [0, 200] N");
   if (!(o.push_force >= 0.0 && o.push_force <= 1000.0)) throw std::runtime_error("run: --push must be in [0, 1000] N");
   if (!(o.push_time >= 0.0)) throw std::runtime_error("run: --push-time must be >= 0 s");
+  if (o.estimator != "kalman" && o.estimator != "ground-truth")
+    throw std::runtime_error("run: --estimator must be kalman or ground-truth, not '" + o.estimator + "'");
+  if (!(o.command_delay >= 0.0 && o.command_delay <= 0.1))
+    throw std::runtime_error("run: --command-delay must be in [0, 0.1] s");
 }
 
 // Nearest-rank percentile, p in (0, 1].
@@ -68,6 +72,28 @@ void addSolverStatistics(const mpc::MpcRunner& runner, RunSummary& summary) {
   summary.mpc_failures = runner.failures();
 }
 
+robot::MujocoRobotConfig simulatorConfig(const RunOptions& o, const RunTimeline& timeline) {
+  robot::MujocoRobotConfig c = o.ideal_sensors ? robot::MujocoRobotConfig::ideal(scenePath(o.scene))
+                                               : robot::MujocoRobotConfig{};
+  c.scene_path = scenePath(o.scene);
+  c.physics_dt = o.physics_dt;
+  if (!o.ideal_sensors) c.command_delay = o.command_delay;
+  c.seed = o.seed;
+  c.mismatch = o.mismatch;
+  for (robot::SensorFault fault : o.sensor_faults) {
+    fault.start += timeline.walk_start;
+    c.sensor_faults.push_back(fault);
+  }
+  return c;
+}
+
+std::unique_ptr<estimation::StateEstimator> makeEstimator(const RunOptions& o, const control::ControllerConfig& config,
+                                                          const model::RobotModel& model, robot::MujocoRobot& robot) {
+  if (o.estimator == "ground-truth")
+    return std::make_unique<estimation::GroundTruthEstimator>([&robot] { return robot.groundTruth().state; });
+  return std::make_unique<estimation::LinearKalmanFilter>(model, config.kalman);
+}
+
 }  // namespace
 
 std::string scenePath(const std::string& scene) {
@@ -83,21 +109,17 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
   const auto wall_start = std::chrono::steady_clock::now();
   const control::ControllerConfig config = loadConfig(o);
 
-  robot::MujocoRobotConfig sim_config;
-  sim_config.scene_path = scenePath(o.scene);
-  sim_config.physics_dt = o.physics_dt;
-  robot::MujocoRobot robot(sim_config);
+  RunTimeline timeline;
+  timeline.walk_start = timeline.start_request + config.stand_up.duration + config.min_stand_time + 0.3;
+  timeline.end = timeline.walk_start + o.duration;
+
+  robot::MujocoRobot robot(simulatorConfig(o, timeline));
   for (const auto& push : o.pushes) robot.addExternalForce(push);
 
   const std::string model_path = projectPath(o.robot_model.empty() ? "models/go1/go1.xml" : o.robot_model);
   auto model = std::make_shared<model::RobotModel>(model_path);
-  auto estimator = std::make_unique<estimation::GroundTruthEstimator>([&robot] { return robot.groundTruth().state; });
-  control::LocomotionController controller(config, model, std::move(estimator),
+  control::LocomotionController controller(config, model, makeEstimator(o, config, *model, robot),
                                            control::makeMpcRunner(o.controller, config, o.realtime));
-
-  RunTimeline timeline;
-  timeline.walk_start = timeline.start_request + config.stand_up.duration + config.min_stand_time + 0.3;
-  timeline.end = timeline.walk_start + o.duration;
   if (o.drag_force > 0.0) {
     const Vec3 drag = o.drag_force * Vec3(-std::cos(o.drag_angle), 0.0, std::sin(o.drag_angle));
     robot.addExternalForce(robot.forceAtSite("harness", drag, timeline.walk_start, o.duration + 1.0));
@@ -123,10 +145,12 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
   RunSummary summary;
   summary.controller = o.controller;
   summary.commanded_speed_mps = o.walk ? o.speed : 0.0;
+  summary.estimator = o.estimator;
   const double dt = config.control_dt;
   const long ticks = std::lround(timeline.end / dt);
   for (long k = 0; k < ticks; ++k) {
     const SensorData sensors = robot.read();
+    const robot::GroundTruth truth_at_sample = robot.groundTruth();
     const double t = sensors.time;
     if (t >= timeline.start_request) controller.requestStart();
     if (o.walk && t >= timeline.walk_start) {
@@ -141,7 +165,8 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
     if (o.realtime) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(t + dt));
 
     const robot::GroundTruth truth = robot.groundTruth();
-    const TickSample sample{t, t - timeline.walk_start, &truth, &sensors, &controller.info(), &cmd};
+    const TickSample sample{t, t - timeline.walk_start, &truth, &truth_at_sample, &sensors,
+                            &controller.estimatedState(), &controller.info(), &cmd};
     metrics.add(sample);
     if (log) log->write(sample);
     if (observer) observer(sample);
@@ -158,6 +183,7 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
   }
   metrics.finish(summary);
   addSolverStatistics(controller.mpcRunner(), summary);
+  summary.sensor_rejections = static_cast<double>(controller.sensorCheck().totalRejected());
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (!o.output_dir.empty()) {
     std::ofstream json(o.output_dir + "/summary.json");

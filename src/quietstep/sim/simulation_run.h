@@ -17,6 +17,13 @@ struct RunOptions {
   std::string config_path;           // controller YAML overrides ("" = embedded defaults)
   std::string config_overrides;      // YAML text applied after config_path (e.g. one swing time)
   std::string robot_model;           // controller's model ("" = models/go1/go1.xml)
+  std::string estimator = "kalman";  // kalman | ground-truth (the simulator's true state, for A/B runs)
+  // Simulation realism: Go1-like sensors, command delay and motor envelope by default.
+  bool ideal_sensors = false;        // exact sensors, no delay, no torque-speed limit
+  double command_delay = 0.003;      // s (ignored with ideal_sensors)
+  unsigned seed = 1;                 // sensor noise and biases
+  robot::ModelMismatch mismatch;     // the simulated robot differs from the controller's model
+  std::vector<robot::SensorFault> sensor_faults;  // start times in s since walking starts
   bool walk = true;                  // false: stand still for `duration`
   double speed = 1.0;                // m/s forward command
   double lateral_speed = 0.0;        // m/s
