@@ -19,8 +19,7 @@ constexpr double kAttitudeBound = 0.25;  // rad
 RunOptions slowTrot(const std::string& controller) {
   RunOptions o;
   o.controller = controller;
-  o.config_path = "config/quiet.yaml";
-  o.config_overrides = "gait: {swing_time: 0.3, stance_time: 0.3}\nmpc: {horizon: 20, dt: 0.03}";
+  o.config_path = "config/quiet-swing0.3.yaml";
   o.speed = 1.2;
   o.duration = 20.0;
   o.output_dir = "";
