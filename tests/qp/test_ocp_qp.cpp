@@ -903,6 +903,93 @@ TEST(RiccatiIpm, DecoupledInputsAreExactlyZero) {
 }
 
 // ---------------------------------------------------------------------------------------------------------
+// (8): a badly scaled convex-MPC QP (ConvexMpcSparse's model: x = [Theta, p, omega, v], force weight
+// alpha = 4e-5 against state weights up to 50). Rebuilt from a solve of the 1.2 m/s cmpc-fast run (standing
+// phase, 4 stance feet, N = 20) that hit the iteration limit before the second-order-term safeguard: the
+// Mehrotra corrector flipped a lateral force between the two sides of its friction pyramid every iteration,
+// with stationarity and feasibility at 1e-11 and the mean s lambda stuck near 2e-4.
+
+OcpQp convexMpcStandProblem() {
+  constexpr double dt = 0.025, mass = 13.1, mu = 0.4, f_max = 150.0, alpha = 4e-5;
+  constexpr int N = 20;
+  // d omega_{k+1} / d f per foot (dt I_world^-1 [r_i - p]x, 3 x 12, column-major) about x0 (stage 0) and about
+  // the reference COM (later stages), from a failing solve of the 1.2 m/s run (standing phase).
+  const double omega_rows[2][36] = {
+      {0.000766415824, -0.0172526572, 0.00764168, 0.05192647, 6.58219953e-05, 0.0137656209, -0.0234062204,
+       -0.0124916887, -0.000832237819, -0.000876467921, -0.0172603673, -0.00753512459, 0.0519327357,
+       6.58294325e-05, 0.0137651333, 0.0229549403, -0.0124346831, 0.000810638488, 0.000770894397, -0.0172630997,
+       0.00768339317, 0.0495594665, 5.77616545e-05, -0.00838301212, -0.0234515401, 0.010567968, -0.000828656051,
+       -0.000881225314, -0.0172703259, -0.00757874957, 0.0495640825, 5.77667908e-05, -0.0083848295, 0.0231703116,
+       0.0106266187, 0.000823458523},
+      {0.000766831976, -0.0171585422, 0.00764246147, 0.0516505367, 6.54875896e-05, 0.0137578325, -0.023408514,
+       -0.012493771, -0.000832319566, -0.000876051768, -0.0171662523, -0.00753434312, 0.0516568024, 6.54950269e-05,
+       0.013757345, 0.0229526467, -0.0124367653, 0.000810556741, 0.000771310549, -0.0171689847, 0.00768417464,
+       0.0492835332, 5.74272489e-05, -0.00839080047, -0.0234538337, 0.0105658857, -0.000828737798, -0.000880809162,
+       -0.0171762108, -0.00757796809, 0.0492881493, 5.74323852e-05, -0.00839261785, 0.0231680179, 0.0106245365,
+       0.000823376776}};
+  const double weights[12] = {0.25, 0.25, 10, 2, 2, 50, 0, 0, 0.3, 0.2, 0.2, 0.1};
+  OcpVecX x_ref = OcpVecX::Zero();
+  x_ref.segment<3>(2) << 2.1775974402657877e-4, 3.7461549336767668e-3, 1.0252714898329402e-3;
+  x_ref[5] = 0.27754207272537734;
+  OcpQp qp;
+  qp.x0 << -0.0012567782676935976, -0.0033516221079984048, 0.0002177597440265787, 0.0038139121188566767,
+      0.00099988291627972951, 0.28060868329736527, 0.00050396832889352118, -0.010218940738752621,
+      -9.9878592224114578e-05, -0.011403856891538128, 0.00023227057071404167, -0.0025650354118589504;
+  qp.stages.resize(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    OcpStage& st = qp.stages[k];
+    if (k >= 1) {
+      for (int i = 0; i < 12; ++i) st.Q(i, i) = 2.0 * weights[i];
+      st.q = -st.Q * x_ref;
+    }
+    if (k == N) { st.Cx.resize(0, 12); st.d.resize(0); break; }
+    for (int i = 0; i < 6; ++i) st.A(i, 6 + i) = dt;  // Theta += omega dt, p += v dt
+    st.b[5] = -0.5 * 9.81 * dt * dt;
+    st.b[11] = -9.81 * dt;
+    const Eigen::Map<const Eigen::Matrix<double, 3, 12>> omega(omega_rows[k == 0 ? 0 : 1]);
+    st.B.middleRows<3>(0) = 0.5 * dt * omega;
+    st.B.middleRows<3>(6) = omega;
+    for (int f = 0; f < 4; ++f) {
+      st.B.block<3, 3>(3, 3 * f) = 0.5 * dt * dt / mass * Eigen::Matrix3d::Identity();
+      st.B.block<3, 3>(9, 3 * f) = dt / mass * Eigen::Matrix3d::Identity();
+    }
+    st.R = 2.0 * alpha * OcpMatUU::Identity();
+    st.Cx = MatX::Zero(20, 12);
+    st.Cu = MatX::Zero(20, 12);
+    st.d = VecX::Zero(20);
+    for (int f = 0; f < 4; ++f) {
+      st.Cu.block<5, 3>(5 * f, 3 * f) << 1, 0, mu, -1, 0, mu, 0, 1, mu, 0, -1, mu, 0, 0, -1;
+      st.d[5 * f + 4] = -f_max;
+    }
+  }
+  return qp;
+}
+TEST(RiccatiIpm, BadlyScaledConvexMpcProblemConverges) {
+  const OcpQp qp = convexMpcStandProblem();
+  const DenseReference ref = solveCondensed(qp);
+  ASSERT_EQ(ref.status, QpStatus::kSolved);
+  // ConvexMpcSparse's settings.
+  RiccatiIpmSettings settings;
+  settings.max_iterations = 50;
+  settings.tol_stationarity = 1e-6;
+  RiccatiIpmSolver solver(settings);
+  OcpSolution sol;
+  ASSERT_EQ(solver.solve(qp, sol), QpStatus::kSolved) << "complementarity " << sol.complementarity;
+  EXPECT_LE(sol.iterations, 20);
+  EXPECT_LT(maxDifference(sol, ref), 1e-3);
+  // Tight tolerances: the dense solution to 1e-6.
+  RiccatiIpmSettings tight = tightSettings();
+  tight.max_iterations = 50;
+  RiccatiIpmSolver tight_solver(tight);
+  OcpSolution tight_sol;
+  ASSERT_EQ(tight_solver.solve(qp, tight_sol), QpStatus::kSolved) << "complementarity " << tight_sol.complementarity;
+  EXPECT_LT(maxDifference(tight_sol, ref), 1e-6);
+  const Kkt kkt = checkKkt(qp, tight_sol);
+  EXPECT_LT(kkt.stationarity, 1e-7);
+  EXPECT_LT(kkt.violation, 1e-8);
+}
+
+// ---------------------------------------------------------------------------------------------------------
 // Workspace reuse.
 
 TEST(RiccatiIpm, RepeatedShapeAllocatesNothing) {

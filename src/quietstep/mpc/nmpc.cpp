@@ -29,6 +29,17 @@ std::vector<Vec12> referenceForces(const MpcProblem& p) {
 
 }  // namespace
 
+// The SQP step is a correction of an iterate that the previous updates have nearly converged: its forces
+// change by a few newtons and the friction-pyramid multipliers are ~1e-3..1e-1 (cost per newton), far below
+// the lambda = mu0 / s ~ 1..3 that the solver's default mu0 = 10 starts from. Starting the barrier at
+// mu0 = 0.1 skips those decades: 6.7 -> 5.4 QP iterations per update on the 1.2 m/s trot (bench_nmpc), the
+// same solution to the (unchanged) tolerances. Lower values gave no fewer iterations but a longer tail.
+qp::RiccatiIpmSettings nmpcQpSettings() {
+  qp::RiccatiIpmSettings s;
+  s.mu0 = 0.1;
+  return s;
+}
+
 Vec3 orientationError(const Mat3& R_ref, const Mat3& R) {
   const Mat3 M = R_ref.transpose() * R;
   return so3::vee(0.5 * (M - M.transpose()));
@@ -179,11 +190,16 @@ void Nmpc::Impl::buildQp() {
     st.Q.setZero();
     st.q.setZero();
     if (k >= 1) {
-      SrbMatrix J = SrbMatrix::Identity();
-      J.block<3, 3>(kTanRot, kTanRot) = orientationErrorJacobian(problem.reference[k - 1].rotation, x[k].rotation);
+      // J is the identity except for the orientation block, so J^T diag(W) J is diagonal except there:
+      // written out per block instead of a 12 x 12 x 12 product.
+      const Mat3 Jr = orientationErrorJacobian(problem.reference[k - 1].rotation, x[k].rotation);
       const SrbTangent r = stateResidual(k, x[k]);
-      st.Q = 2.0 * J.transpose() * W.asDiagonal() * J;
-      st.q = 2.0 * J.transpose() * W.cwiseProduct(r);
+      const SrbTangent Wr = 2.0 * W.cwiseProduct(r);
+      st.Q.diagonal() = 2.0 * W;
+      const auto W_rot = W.segment<3>(kTanRot).asDiagonal();
+      st.Q.block<3, 3>(kTanRot, kTanRot) = 2.0 * Jr.transpose() * W_rot * Jr;
+      st.q = Wr;
+      st.q.segment<3>(kTanRot) = Jr.transpose() * Wr.segment<3>(kTanRot);
     }
     if (k == N()) {
       st.Cx.resize(0, qp::kOcpNx);

@@ -29,12 +29,15 @@ struct NmpcWeights {
   Vec3 force = Vec3(1e-4, 1e-4, 1e-4);     // per foot, x y z
 };
 
+// The QP settings of the SQP step (tolerances as the solver's defaults; see nmpc.cpp for mu0).
+qp::RiccatiIpmSettings nmpcQpSettings();
+
 struct NmpcSettings {
   NmpcWeights weights;
   int sqp_iterations = 1;            // per iterate() (1 = real-time iteration)
   bool exact_exponential = false;    // orientation update: exact exp instead of 3rd-order Taylor
   FilterLineSearchSettings line_search;
-  qp::RiccatiIpmSettings qp;
+  qp::RiccatiIpmSettings qp = nmpcQpSettings();
 };
 
 class Nmpc final : public MpcSolver {

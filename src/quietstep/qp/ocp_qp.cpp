@@ -54,6 +54,9 @@ constexpr int kStallIterations = 3;
 // (SRB trot, x0 moved by 0.005-0.05: 7 -> 5-6 iterations, cold 11; 1e-4 mu0 gave 3-5 there but more
 // iterations than a cold start on random problems with state rows).
 constexpr double kWarmStartMuFactor = 0.01;
+// Residuals (max of stationarity, dynamics and row residuals) below this fraction of the mean complementarity
+// let the second-order-term safeguard of step() act (see there).
+constexpr double kSafeguardResidual = 0.1;
 // The centring target sigma mu is kept above this fraction of tol_complementarity.
 constexpr double kCentringFloor = 0.1;
 // Iterative-refinement steps on the step that is taken (the corrector; the Newton step without rows), once
@@ -79,6 +82,14 @@ bool isSymmetric(const Eigen::MatrixBase<Derived>& m) {
   return true;
 }
 
+// Every entry finite. x * 0 is 0 for a finite x and NaN otherwise, so the sum is exactly 0 only then: a
+// branch-free, vectorised reduction (Eigen's allFinite() tests entry by entry, ~5 % of an NMPC update when
+// it ran on every stage matrix of every solve and on every Riccati factor).
+template <typename Derived>
+bool finite(const Eigen::MatrixBase<Derived>& m) {
+  return (m.array() * 0.0).sum() == 0.0;
+}
+
 // A matrix with 0 rows may have any column count (like the dense solver).
 bool rowsConsistent(const MatX& C, Eigen::Index m, Eigen::Index cols) {
   return C.rows() == m && (m == 0 || C.cols() == cols);
@@ -87,12 +98,12 @@ bool rowsConsistent(const MatX& C, Eigen::Index m, Eigen::Index cols) {
 bool validStage(const OcpStage& st, bool terminal) {
   const Eigen::Index m = st.d.size();
   if (!rowsConsistent(st.Cx, m, kNx)) return false;
-  if (!st.Q.allFinite() || !st.q.allFinite() || !st.d.allFinite() || !st.Cx.allFinite()) return false;
+  if (!finite(st.Q) || !finite(st.q) || !finite(st.d) || !finite(st.Cx)) return false;
   if (!isSymmetric(st.Q)) return false;
   if (terminal) return true;  // A, B, b, R, S, r and Cu are unused at k = N
   if (!rowsConsistent(st.Cu, m, kNu)) return false;
-  if (!st.A.allFinite() || !st.B.allFinite() || !st.b.allFinite() || !st.R.allFinite() ||
-      !st.S.allFinite() || !st.r.allFinite() || !st.Cu.allFinite()) {
+  if (!finite(st.A) || !finite(st.B) || !finite(st.b) || !finite(st.R) || !finite(st.S) || !finite(st.r) ||
+      !finite(st.Cu)) {
     return false;
   }
   return isSymmetric(st.R);
@@ -136,6 +147,7 @@ int roundUpBlock(int n) {
 // sizes (206 vs 248 ns for 12 x 12 x 12 with SSE2, 106 vs 146 ns for 12 x 6 x 12).
 struct SparsePattern {
   int nnz = 0;
+  std::array<int, kNx + 1> col_begin{};  // entries of column j: [col_begin[j], col_begin[j + 1])
   std::array<std::uint8_t, kNx * kNx> row{}, col{};
   std::array<double, kNx * kNx> val{};
 };
@@ -144,21 +156,47 @@ template <typename Derived>
 void buildPattern(const Eigen::MatrixBase<Derived>& m, SparsePattern& pattern) {
   pattern.nnz = 0;
   for (int j = 0; j < m.cols(); ++j) {
+    pattern.col_begin[j] = pattern.nnz;
     for (int i = 0; i < m.rows(); ++i) {
-      if (m(i, j) == 0.0) continue;
+      const double v = m(i, j);
+      if (v == 0.0) continue;
       pattern.row[pattern.nnz] = static_cast<std::uint8_t>(i);
       pattern.col[pattern.nnz] = static_cast<std::uint8_t>(j);
-      pattern.val[pattern.nnz] = m(i, j);
+      pattern.val[pattern.nnz] = v;
       ++pattern.nnz;
     }
   }
+  for (int j = static_cast<int>(m.cols()); j <= kNx; ++j) pattern.col_begin[j] = pattern.nnz;
 }
 
-// out += X S, one column axpy per non-zero of S.
-template <typename DerivedX, typename DerivedOut>
-void addSparseProduct(const Eigen::MatrixBase<DerivedX>& X, const SparsePattern& S,
-                      Eigen::MatrixBase<DerivedOut>& out) {
-  for (int e = 0; e < S.nnz; ++e) out.col(S.col[e]) += X.col(S.row[e]) * S.val[e];
+// out = init + X S for column-major fixed-size X (Rows x 12), column by column. Each output column is
+// accumulated in a local array (kept in registers) over the non-zeros of that column of S instead of a load
+// and a store of the output per non-zero. Plain loops with compile-time bounds: GCC unrolls and vectorises
+// them at -O2, where the equivalent Eigen column expressions became out-of-line calls per non-zero.
+template <int Rows>
+inline void addColumns(const double* __restrict X, const SparsePattern& S, int j, double* __restrict acc) {
+  for (int e = S.col_begin[j]; e < S.col_begin[j + 1]; ++e) {
+    const double* __restrict x = X + Rows * S.row[e];
+    const double v = S.val[e];
+#pragma GCC unroll 12
+    for (int r = 0; r < Rows; ++r) acc[r] += x[r] * v;
+  }
+}
+
+template <typename DerivedX, typename DerivedInit, typename DerivedOut>
+void sparseProduct(const Eigen::MatrixBase<DerivedX>& X, const SparsePattern& S,
+                   const Eigen::MatrixBase<DerivedInit>& init, Eigen::MatrixBase<DerivedOut>& out) {
+  constexpr int kRows = DerivedX::RowsAtCompileTime;
+  static_assert(kRows > 0 && int(DerivedOut::RowsAtCompileTime) == kRows, "fixed-size operands");
+  const double* x = X.derived().data();
+  for (int j = 0; j < out.cols(); ++j) {
+    double acc[kRows];
+#pragma GCC unroll 12
+    for (int r = 0; r < kRows; ++r) acc[r] = init(r, j);
+    addColumns<kRows>(x, S, j, acc);
+#pragma GCC unroll 12
+    for (int r = 0; r < kRows; ++r) out(r, j) = acc[r];
+  }
 }
 
 // y += S x and y += S^T x.
@@ -261,7 +299,9 @@ struct RiccatiIpmSolver::Workspace {
   void initRows(double mu0);
   void setDecoupledInputs(const OcpQp& problem);
   void start(const OcpQp& problem, const OcpSolution& given, const RiccatiIpmSettings& settings);
-  double step(const OcpQp& problem, const RiccatiIpmSettings& settings, double mu);
+  // mu: the mean s o lambda; residual_max: the largest stationarity, dynamics or row residual.
+  double step(const OcpQp& problem, const RiccatiIpmSettings& settings, double mu, double residual_max);
+  double boundaryStep() const;
   IterateResiduals residuals(const OcpQp& problem);
   bool factorize(const OcpQp& problem, double regularization);
   // with_pi false: only (dx, du, ds, dlambda), enough for the predictor.
@@ -527,17 +567,17 @@ struct BlockRiccati {
   // symmetric, B^T P B = (P B)^T B, A^T P B = (P A)^T B and A^T P A = (P A)^T A: A or B is always the right
   // factor and its zeros are skipped. need_p is false at k = 0 (P_0 is never used).
   static bool factor(const OcpMatXX& P_next, StageWork& sw, bool need_p, double reg) {
-    OcpMatXX PA = OcpMatXX::Zero();
-    addSparseProduct(P_next, sw.A_pattern, PA);
-    MatXA PB = MatXA::Zero();
-    addSparseProduct(P_next, sw.B_pattern, PB);
+    OcpMatXX PA;
+    sparseProduct(P_next, sw.A_pattern, OcpMatXX::Zero(), PA);
+    MatXA PB;
+    sparseProduct(P_next, sw.B_pattern, MatXA::Zero(), PB);
     const MatAX PBt = PB.transpose();
     const OcpMatXX PAt = PA.transpose();
-    MatAA H = sw.Rt.template topLeftCorner<NA, NA>();
-    addSparseProduct(PBt, sw.B_pattern, H);
+    MatAA H;
+    sparseProduct(PBt, sw.B_pattern, sw.Rt.template topLeftCorner<NA, NA>(), H);
     H.diagonal().array() += reg;
-    MatXA Yt = sw.St.template topRows<NA>().transpose();
-    addSparseProduct(PAt, sw.B_pattern, Yt);  // H_ux^T
+    MatXA Yt;
+    sparseProduct(PAt, sw.B_pattern, sw.St.template topRows<NA>().transpose(), Yt);  // H_ux^T
     const Eigen::LLT<MatAA> llt(H);
     if (llt.info() != Eigen::Success) return false;
     const MatAA& L = llt.matrixLLT();
@@ -552,13 +592,23 @@ struct BlockRiccati {
     }
     sw.Yt.template leftCols<NA>() = Yt;
     if (!need_p) return true;
-    OcpMatXX P = sw.Qt;
-    addSparseProduct(PAt, sw.A_pattern, P);
+    // P = Q~ + (PA)^T A - Y^T Y, each column summed in one register-held accumulator.
     for (int j = 0; j < kNx; ++j) {
-      for (int i = 0; i < NA; ++i) P.col(j) -= Yt.col(i) * Yt(j, i);
+      double acc[kNx];
+#pragma GCC unroll 12
+      for (int r = 0; r < kNx; ++r) acc[r] = sw.Qt(r, j);
+      addColumns<kNx>(PAt.data(), sw.A_pattern, j, acc);
+      for (int i = 0; i < NA; ++i) {
+        const double* __restrict y = Yt.data() + kNx * i;
+        const double v = Yt(j, i);
+#pragma GCC unroll 12
+        for (int r = 0; r < kNx; ++r) acc[r] -= y[r] * v;
+      }
+      // P is symmetric: keep the lower triangle (rows >= j) and mirror it, so that rounding does not
+      // accumulate an asymmetric part along the recursion.
+      for (int r = j; r < kNx; ++r) sw.P(r, j) = sw.P(j, r) = acc[r];
     }
-    sw.P = 0.5 * (P + P.transpose());  // P is symmetric; keep rounding from accumulating
-    return sw.P.allFinite();
+    return finite(sw.P);
   }
 
   // Linear terms: v = P_{k+1} r_b + p_{k+1}, h = r~_u + B^T v, l = L^{-1} h, p_k = r~_x + A^T v - Y^T l.
@@ -739,9 +789,14 @@ void RiccatiIpmSolver::Workspace::start(const OcpQp& problem, const OcpSolution&
   }
 }
 
+// Fraction-to-the-boundary step along (ds, dlambda), at most 1.
+double RiccatiIpmSolver::Workspace::boundaryStep() const {
+  return std::min(1.0, kBoundaryFraction * std::min(stepToBoundary(s, ds), stepToBoundary(lam, dlam)));
+}
+
 // One Mehrotra predictor-corrector step on the current factorisation; returns the step length.
 double RiccatiIpmSolver::Workspace::step(const OcpQp& problem, const RiccatiIpmSettings& settings,
-                                         double mu) {
+                                         double mu, double residual_max) {
   const int refinements = w_max > kRefineWeight ? kRefinements : 0;
   // Predictor (affine scaling): rc = s o lambda. Without rows it is the Newton step of an
   // equality-constrained QP, taken in full.
@@ -758,10 +813,26 @@ double RiccatiIpmSolver::Workspace::step(const OcpQp& problem, const RiccatiIpmS
     ds_aff = ds;
     dlam_aff = dlam;
     rc = s.cwiseProduct(lam) + ds_aff.cwiseProduct(dlam_aff);
-    rc.array() -= std::max(sigma * mu, kCentringFloor * settings.tol_complementarity);
+    const double target = std::max(sigma * mu, kCentringFloor * settings.tol_complementarity);
+    rc.array() -= target;
     solveDirection(problem, true, refinements);
-    const double to_boundary = std::min(stepToBoundary(s, ds), stepToBoundary(lam, dlam));
-    alpha = std::min(1.0, kBoundaryFraction * to_boundary);
+    alpha = boundaryStep();
+    // Safeguard of the second-order term. The step reduces the linear residuals by (1 - alpha) but may raise
+    // the mean complementarity; once that is by far the larger part of the KKT error (residuals below
+    // kSafeguardResidual mu), such a step makes no progress. On the badly scaled convex-MPC QPs (R = 8e-5
+    // against Q up to 100; the force multipliers are ~1e-3 per newton on slacks of tens of newtons) the
+    // Mehrotra corrector then overshoots a lateral force from one side of its friction pyramid to the other
+    // and back, a 2-cycle with the mean s o lambda stuck near 1e-3 until the iteration limit (8 % of the
+    // cmpc-fast solves at 1.2 m/s). The pure centring direction (no second-order term) towards the same
+    // target breaks the cycle. While the residuals are comparable to mu, a growing mu is left alone: that is
+    // how the multipliers of an infeasible problem grow into a certificate.
+    const double mu_next = (s + alpha * ds).dot(lam + alpha * dlam) / M;
+    if (residual_max <= kSafeguardResidual * mu && mu_next > mu) {
+      rc = s.cwiseProduct(lam);
+      rc.array() -= target;
+      solveDirection(problem, true, refinements);
+      alpha = boundaryStep();
+    }
   }
   for (int k = 0; k < N; ++k) {
     x[k + 1] += alpha * dx[k + 1];
@@ -828,7 +899,8 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& problem, OcpSolution& solution) {
       if (iter == 0) status = QpStatus::kInvalidProblem;
       break;
     }
-    const double alpha = w.step(problem, settings_, res.complementarity);
+    const double residual_max = std::max({res.stationarity, res.equality, res.inequality});
+    const double alpha = w.step(problem, settings_, res.complementarity, residual_max);
     stalled = alpha < kStallStep ? stalled + 1 : 0;
   }
   if (status == QpStatus::kInvalidProblem) {

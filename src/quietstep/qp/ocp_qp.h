@@ -112,7 +112,9 @@ struct RiccatiIpmSettings {
 // Mehrotra predictor-corrector: per iteration one Riccati factorisation of the LQ problem with the
 // barrier terms C^T diag(lambda / s) C added to the stage Hessians, shared by the predictor and the
 // corrector (plus one step of iterative refinement on the corrector once lambda / s exceeds 1e6), and
-// a common fraction-to-the-boundary step (0.995) for primal and dual variables.
+// a common fraction-to-the-boundary step (0.995) for primal and dual variables. Once the residuals are below
+// a tenth of the mean complementarity, a corrector that would raise it is replaced by the pure centring step
+// (the Mehrotra second-order term made badly scaled problems cycle; see ocp_qp.cpp).
 // The workspace is reused between calls: a repeated problem shape allocates nothing. A copied solver
 // gets its own workspace on its first solve().
 class RiccatiIpmSolver {
