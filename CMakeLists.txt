@@ -14,6 +14,9 @@ find_package(mujoco REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Visualisation (src/quietstep/viz): headless EGL rendering, GLFW window.
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+find_package(glfw3 3.3 REQUIRED)
 
 # Where the model and config files live; compiled in as defaults so the binary
 # runs from any working directory of a checkout.
@@ -35,6 +38,7 @@ add_subdirectory(src/quietstep/wbc)
 add_subdirectory(src/quietstep/robot)
 add_subdirectory(src/quietstep/behavior)
 add_subdirectory(src/quietstep/control)
+add_subdirectory(src/quietstep/viz)
 add_subdirectory(src/quietstep/sim)
 add_subdirectory(apps)
 

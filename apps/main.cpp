@@ -3,15 +3,21 @@
 // quiet profile (SO(3) NMPC + WBIC, 0.286 s swing).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "quietstep/common/config_reader.h"
 #include "quietstep/common/paths.h"
 #include "quietstep/control/controller_config.h"
 #include "quietstep/control/mpc_factory.h"
+#include "quietstep/sim/live_run.h"
+#include "quietstep/sim/scenario.h"
 #include "quietstep/sim/simulation_run.h"
+#include "quietstep/sim/sweep.h"
 
 namespace {
 
@@ -31,6 +37,43 @@ void printSummary(const quietstep::sim::RunSummary& s, const std::string& out_di
               s.sensor_rejections);
   std::printf("  wall time         %.1f s\n", s.wall_time_s);
   if (!out_dir.empty()) std::printf("  written           %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
+}
+
+// With --scenario the file sets the run; these options may still override it.
+const std::vector<std::string> kScenarioOverrides = {"--out", "--realtime", "--duration", "--controller", "--seed",
+                                                     "--estimator", "--video"};
+
+quietstep::sim::RunOptions scenarioOptions(const CLI::App& run, const std::string& scenario,
+                                           const quietstep::sim::RunOptions& cli) {
+  for (const CLI::Option* opt : run.get_options()) {
+    const std::string name = opt->get_name();
+    if (opt->count() == 0 || name == "--scenario" || name == "--help") continue;
+    if (std::find(kScenarioOverrides.begin(), kScenarioOverrides.end(), name) == kScenarioOverrides.end())
+      throw std::runtime_error(name + " cannot be combined with --scenario (set it in the scenario file)");
+  }
+  quietstep::sim::RunOptions o = quietstep::sim::loadScenario(quietstep::projectPath(scenario));
+  o.output_dir = cli.output_dir;
+  o.realtime = cli.realtime;
+  o.video_path = cli.video_path;
+  if (run.count("--duration")) o.duration = cli.duration;
+  if (run.count("--controller")) o.controller = cli.controller;
+  if (run.count("--seed")) o.seed = cli.seed;
+  if (run.count("--estimator")) o.estimator = cli.estimator;
+  return o;
+}
+
+int runSweepCommand(const std::string& file, int jobs) {
+  const quietstep::sim::Sweep sweep = quietstep::sim::loadSweep(quietstep::projectPath(file));
+  std::printf("quietstep sweep %s: %zu runs, %d in parallel, into %s\n", sweep.name.c_str(), sweep.runs.size(), jobs,
+              quietstep::projectPath(sweep.out_dir).c_str());
+  quietstep::sim::SweepOptions so;
+  so.jobs = jobs;
+  const quietstep::sim::SweepResult r = quietstep::sim::runSweep(sweep, so);
+  quietstep::sim::writeSweepTables(sweep);
+  std::printf("  %d ran, %d already done, %d failed to run; %.1f s wall time\n", r.ran, r.skipped, r.failed,
+              r.wall_time_s);
+  std::printf("  written %s/results.csv, results.md\n", quietstep::projectPath(sweep.out_dir).c_str());
+  return r.failed > 0 ? 1 : 0;
 }
 
 }  // namespace
@@ -81,6 +124,30 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_flag("--stand", stand, "Stand still instead of walking");
   run->add_flag("--echo-config", echo_config, "Print the effective controller configuration and exit");
+  std::string scenario;
+  run->add_option("--scenario", scenario,
+                  "Scenario YAML (config/scenarios/); --out, --duration, --controller, --seed, --estimator, "
+                  "--realtime may override it");
+
+  run->add_option("--video", options.video_path, "Record the run to an MP4 (off-screen, headless; needs ffmpeg)");
+
+  quietstep::sim::RunOptions view_options;
+  view_options.controller = "nmpc";
+  view_options.speed = 0.0;
+  view_options.duration = 3600.0;
+  CLI::App* view = app.add_subcommand(
+      "view", "Live MuJoCo window in real time; arrows: speed and yaw rate, space: stop, p: pause, q: quit");
+  view->add_option("--controller", view_options.controller, "MPC strategy: " + controllers)->capture_default_str();
+  view->add_option("--config", view_options.config_path, "Controller YAML (default: config/quiet.yaml for nmpc)");
+  view->add_option("--scene", view_options.scene, "Scene name or MJCF path")->capture_default_str();
+  view->add_option("--speed", view_options.speed, "Initial forward speed command, m/s")->capture_default_str();
+  view->add_option("--yaw-rate", view_options.yaw_rate, "Initial yaw-rate command, rad/s")->capture_default_str();
+
+  std::string sweep_file;
+  int jobs = 2;
+  CLI::App* sweep = app.add_subcommand("sweep", "Run a matrix of scenarios in parallel (config/experiments/)");
+  sweep->add_option("file", sweep_file, "Sweep YAML")->required();
+  sweep->add_option("--jobs", jobs, "Runs in parallel")->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -90,7 +157,16 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (options.config_path.empty() && options.controller == "nmpc") options.config_path = "config/quiet.yaml";
+    if (sweep->parsed()) return runSweepCommand(sweep_file, jobs);
+    if (view->parsed()) {
+      if (view_options.config_path.empty() && view_options.controller == "nmpc")
+        view_options.config_path = "config/quiet.yaml";
+      quietstep::sim::runLive(view_options);
+      return 0;
+    }
+    if (!scenario.empty()) options = scenarioOptions(*run, scenario, options);
+    if (options.config_path.empty() && options.controller == "nmpc" && scenario.empty())
+      options.config_path = "config/quiet.yaml";
     if (echo_config) {
       const auto config = options.config_path.empty()
                               ? quietstep::control::ControllerConfig{}

@@ -13,6 +13,11 @@ PACKAGES=(
   libcli11-dev           # command line
   libgtest-dev libgmock-dev
   libbenchmark-dev       # Google Benchmark
+  libegl-dev libgl-dev   # viz: headless off-screen rendering (EGL surfaceless); MuJoCo dlopens libEGL.so/libGL.so
+  libegl-mesa0 libgl1-mesa-dri  # viz: Mesa's EGL vendor library and llvmpipe (software GL, no GPU needed)
+  libglfw3-dev           # viz: `quietstep view` live window
+  ffmpeg                 # viz: MP4 encoding of recorded runs (`quietstep run --video`)
+  python3-matplotlib     # tools/plot_*.py: the experiment figures (run with /usr/bin/python3)
 )
 
 missing=()

@@ -23,9 +23,10 @@ quietstep_folder_test(robot qs_robot)
 quietstep_folder_test(behavior qs_behavior)
 quietstep_folder_test(control qs_control)
 quietstep_folder_test(sim qs_sim)
+quietstep_folder_test(viz qs_viz)
 # Closed-loop tests: the whole controller in MuJoCo, lock-step and deterministic.
 quietstep_folder_test(closed_loop qs_sim)
 # The command-line program, run as a user would.
-quietstep_folder_test(cli qs_common)
+quietstep_folder_test(cli qs_sim)
 target_compile_definitions(test_cli PRIVATE QUIETSTEP_CLI="$<TARGET_FILE:quietstep>")
 add_dependencies(test_cli quietstep)

@@ -87,6 +87,7 @@ MujocoRobot::MujocoRobot(const MujocoRobotConfig& config) : config_(config), sen
   }
   active_ = LowCommand::damping(0.0);
   mj_forward(model_, data_);
+  touchdown_monitor_ = TouchdownMonitor(model_, std::vector<int>(foot_geom_.begin(), foot_geom_.end()));
 }
 
 MujocoRobot::~MujocoRobot() {
@@ -147,6 +148,7 @@ void MujocoRobot::physicsStep() {
   applyMotorLaw();
   applyExternalForces();
   mj_step(model_, data_);
+  touchdown_monitor_.update(model_, data_);
 }
 
 void MujocoRobot::applyMotorLaw() {

@@ -15,6 +15,7 @@
 #include "quietstep/robot/motor_model.h"
 #include "quietstep/robot/robot_interface.h"
 #include "quietstep/robot/sensor_model.h"
+#include "quietstep/robot/touchdown_monitor.h"
 
 struct mjModel_;
 struct mjData_;
@@ -85,6 +86,8 @@ class MujocoRobot final : public RobotInterface {
   double physicsDt() const { return config_.physics_dt; }
   GroundTruth groundTruth() const;
   int rejectedCommands() const { return rejected_commands_; }
+  // Every foot touchdown since construction (event.leg in Leg order), for the noise proxy.
+  const std::vector<TouchdownEvent>& touchdowns() const { return touchdown_monitor_.events(); }
 
   const mjModel_* mujocoModel() const { return model_; }
   mjData_* mujocoData() { return data_; }
@@ -117,6 +120,7 @@ class MujocoRobot final : public RobotInterface {
   std::optional<Vec3> mean_accel_;  // accelerometer mean over the last step()
   int rejected_commands_ = 0;
   SensorModel sensor_model_;
+  TouchdownMonitor touchdown_monitor_;
 
   // Indices into the model.
   int trunk_body_ = -1;

@@ -7,20 +7,29 @@
 
 namespace quietstep::sim {
 
+namespace {
+// High-pass cutoff of the torque-ripple proxy: above the gait and body motion (< 10 Hz), in the
+// 30-50 Hz band of shared/reference/simulation.md §2.3 (b); the control rate (500 Hz) resolves it.
+constexpr double kTorqueRippleCutoffHz = 40.0;
+}  // namespace
+
 RunMetrics::RunMetrics(double steady_start, double commanded_height)
     : steady_start_(steady_start), commanded_height_(commanded_height) {}
 
 void RunMetrics::add(const TickSample& s) {
+  // The trunk's vertical acceleration: the mean over the tick (backward difference of the
+  // true world-frame velocity of the trunk origin), free of the IMU's noise and bias.
+  const std::optional<double> vertical_accel =
+      vertical_velocity_rate_.add(s.truth->time, s.truth->state.velocity_world.z());
   if (s.phase_time < 0.0) return;
   const RobotState& st = s.truth->state;
   const Vec3 rpy = so3::rollPitchYaw(st.rotation());
-  // Roll and pitch rates: body-frame angular velocity about x and y.
   if (samples_ == 0) first_position_ = st.position_world;
   last_position_ = st.position_world;
   last_phase_time_ = s.phase_time;
   ++samples_;
-  sum_roll_rate2_ += st.omega_body.x() * st.omega_body.x();
-  sum_pitch_rate2_ += st.omega_body.y() * st.omega_body.y();
+  if (vertical_accel) vertical_accel_.add(*vertical_accel);
+  addSignals(s);
   max_roll_ = std::max(max_roll_, std::abs(rpy.x()));
   max_pitch_ = std::max(max_pitch_, std::abs(rpy.y()));
   if (s.estimate != nullptr && s.truth_at_sample != nullptr) addEstimateError(*s.estimate, s.truth_at_sample->state);
@@ -35,12 +44,39 @@ void RunMetrics::add(const TickSample& s) {
   }
   if (s.phase_time < steady_start_) return;
   ++steady_samples_;
+  addSteadySignals(s);
   const Vec3 v_body = st.velocityBody();
   sum_vx_ += v_body.x();
   sum_vy_ += v_body.y();
   sum_yaw_rate_ += st.omegaWorld().z();
   sum_height_ += st.position_world.z();
   max_height_error_ = std::max(max_height_error_, std::abs(st.position_world.z() - commanded_height_));
+}
+
+void RunMetrics::addSignals(const TickSample& s) {
+  const RobotState& st = s.truth->state;
+  // Roll and pitch rates: body-frame angular velocity about x and y.
+  roll_rate_.add(st.omega_body.x());
+  pitch_rate_.add(st.omega_body.y());
+  tilt_.add(metrics::tiltAngle(st.rotation()));
+  // Torque ripple of the motors' applied torque (tau_est: exact in the simulator), at the
+  // sample rate; the filter needs the period, known from the second sample on.
+  if (!torque_ripple_ && last_sample_time_ >= 0.0 && s.time > last_sample_time_)
+    torque_ripple_.emplace(kNumJoints, kTorqueRippleCutoffHz, s.time - last_sample_time_);
+  if (torque_ripple_ && s.sensors != nullptr) torque_ripple_->add(s.sensors->tau_est);
+  last_sample_time_ = s.time;
+}
+
+void RunMetrics::addSteadySignals(const TickSample& s) {
+  // Against the rate-limited command in force (a command profile may change it).
+  const double vx = s.truth->state.velocityBody().x();
+  forward_velocity_.add(vx);
+  forward_velocity_error_.add(vx - s.info->command.vx);
+}
+
+void RunMetrics::addTouchdowns(const std::vector<robot::TouchdownEvent>& events, double phase_start_time) {
+  for (const auto& e : events)
+    if (e.time_s >= phase_start_time) touchdowns_.push_back(e);
 }
 
 void RunMetrics::addEstimateError(const RobotState& estimate, const RobotState& truth) {
@@ -56,8 +92,8 @@ void RunMetrics::finish(RunSummary& r) const {
   const double n = std::max<long>(samples_, 1);
   const double ns = std::max<long>(steady_samples_, 1);
   r.duration_s = last_phase_time_;
-  r.rms_roll_rate_radps = std::sqrt(sum_roll_rate2_ / n);
-  r.rms_pitch_rate_radps = std::sqrt(sum_pitch_rate2_ / n);
+  r.rms_roll_rate_radps = roll_rate_.rms();
+  r.rms_pitch_rate_radps = pitch_rate_.rms();
   r.max_abs_roll_rad = max_roll_;
   r.max_abs_pitch_rad = max_pitch_;
   r.mean_forward_speed_mps = sum_vx_ / ns;
@@ -74,6 +110,39 @@ void RunMetrics::finish(RunSummary& r) const {
   r.estimate_velocity_rms_error_mps = std::sqrt(sum_velocity_error2_ / n);
   r.estimate_height_rms_error_m = std::sqrt(sum_height_error2_ / n);
   r.estimate_height_max_error_m = max_estimate_height_error_;
+  finishGait(r);
+}
+
+void RunMetrics::finishGait(RunSummary& r) const {
+  r.peak_roll_rate_radps = roll_rate_.peakAbs();
+  r.peak_pitch_rate_radps = pitch_rate_.peakAbs();
+  r.orientation_error_rms_rad = tilt_.rms();
+  r.vertical_accel_rms_mps2 = vertical_accel_.rms();
+  r.torque_ripple_db = torque_ripple_ ? torque_ripple_->levelDb() : metrics::decibels(0.0);
+  r.forward_velocity_rms_error_mps = forward_velocity_error_.rms();
+  r.forward_velocity_oscillation_mps = forward_velocity_.oscillationAmplitude();
+  // Touchdowns: over the walking phase, T its simulated length.
+  const double window = last_phase_time_;
+  r.touchdowns = static_cast<double>(touchdowns_.size());
+  r.touchdown_rate_hz = window > 0.0 ? touchdowns_.size() / window : 0.0;
+  const metrics::SpeedSummary speed = metrics::touchdownNormalSpeed(touchdowns_);
+  r.touchdown_speed_mean_mps = speed.mean_mps;
+  r.touchdown_speed_p95_mps = speed.p95_mps;
+  const metrics::ImpactNoise noise = metrics::impactNoise(touchdowns_, window);
+  r.impact_noise_proxy_db = noise.level_abs_db;
+  r.impact_peak_db = noise.peak_abs_db;
+  const metrics::StrideSummary stride = metrics::strideSummary(touchdowns_);
+  r.stride_length_m = stride.stride_length_m;
+  r.step_frequency_hz = stride.step_frequency_hz;
+  r.force_rate_db = metrics::forceRateDb(touchdowns_);
+  double mass_sum = 0.0, peak_force_sum = 0.0;
+  for (const auto& e : touchdowns_) {
+    mass_sum += e.effective_mass_kg;
+    peak_force_sum += e.peak_normal_force_n;
+  }
+  const double count = std::max<double>(touchdowns_.size(), 1.0);
+  r.touchdown_effective_mass_mean_kg = mass_sum / count;
+  r.touchdown_peak_force_mean_n = peak_force_sum / count;
 }
 
 }  // namespace quietstep::sim

@@ -1,5 +1,6 @@
 #include "quietstep/sim/run_summary.h"
 
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -14,12 +15,39 @@ std::string escape(const std::string& s) {
   }
   return out;
 }
+
+// A JSON number, or null for a non-finite value (a level in dB of no energy is -inf).
+std::string number(double value) {
+  if (!std::isfinite(value)) return "null";
+  std::ostringstream s;
+  s << std::setprecision(6) << value;
+  return s.str();
+}
+
+std::string field(const char* key, double value) { return std::string("  \"") + key + "\": " + number(value) + ",\n"; }
 }  // namespace
+
+// The dB keys are a simulation proxy, dB(rel): compare them only against a baseline run.
+std::string RunSummary::gaitJson() const {
+  return field("touchdowns", touchdowns) + field("touchdown_rate_hz", touchdown_rate_hz) +
+         field("touchdown_speed_mean_mps", touchdown_speed_mean_mps) +
+         field("touchdown_speed_p95_mps", touchdown_speed_p95_mps) +
+         field("touchdown_effective_mass_mean_kg", touchdown_effective_mass_mean_kg) +
+         field("touchdown_peak_force_mean_n", touchdown_peak_force_mean_n) +
+         field("impact_noise_proxy_db", impact_noise_proxy_db) + field("impact_peak_db", impact_peak_db) +
+         field("stride_length_m", stride_length_m) + field("step_frequency_hz", step_frequency_hz) +
+         field("forward_velocity_rms_error_mps", forward_velocity_rms_error_mps) +
+         field("forward_velocity_oscillation_mps", forward_velocity_oscillation_mps) +
+         field("peak_roll_rate_radps", peak_roll_rate_radps) + field("peak_pitch_rate_radps", peak_pitch_rate_radps) +
+         field("orientation_error_rms_rad", orientation_error_rms_rad) + field("force_rate_db", force_rate_db) +
+         field("torque_ripple_db", torque_ripple_db) + field("vertical_accel_rms_mps2", vertical_accel_rms_mps2);
+}
 
 std::string RunSummary::toJson() const {
   std::ostringstream s;
   s << std::setprecision(6);
   s << "{\n"
+    << "  \"scenario\": \"" << escape(scenario) << "\",\n"
     << "  \"controller\": \"" << escape(controller) << "\",\n"
     << "  \"fell\": " << (fell ? "true" : "false") << ",\n"
     << "  \"failure_reason\": \"" << escape(failure_reason) << "\",\n"
@@ -49,6 +77,7 @@ std::string RunSummary::toJson() const {
     << "  \"estimate_height_rms_error_m\": " << estimate_height_rms_error_m << ",\n"
     << "  \"estimate_height_max_error_m\": " << estimate_height_max_error_m << ",\n"
     << "  \"sensor_rejections\": " << sensor_rejections << ",\n"
+    << gaitJson()
     << "  \"wall_time_s\": " << wall_time_s << "\n"
     << "}\n";
   return s.str();

@@ -7,6 +7,9 @@
 #include <vector>
 
 #include "quietstep/robot/mujoco_robot.h"
+#include "quietstep/sim/disturbances.h"
+#include "quietstep/sim/terrain.h"
+#include "quietstep/viz/video_recorder.h"
 #include "quietstep/sim/run_summary.h"
 
 namespace quietstep::sim {
@@ -14,6 +17,7 @@ namespace quietstep::sim {
 struct RunOptions {
   std::string controller = "cmpc";
   std::string scene = "flat";        // name in models/go1/scenes, or a path to an MJCF file
+  TerrainSpec terrain;               // type != "": a generated scene replaces `scene` (sim/terrain.h)
   std::string config_path;           // controller YAML overrides ("" = embedded defaults)
   std::string config_overrides;      // YAML text applied after config_path (e.g. one swing time)
   std::string robot_model;           // controller's model ("" = models/go1/go1.xml)
@@ -28,10 +32,15 @@ struct RunOptions {
   double speed = 1.0;                // m/s forward command
   double lateral_speed = 0.0;        // m/s
   double yaw_rate = 0.0;             // rad/s
+  // A velocity profile over the walk (piecewise linear); when given it replaces speed,
+  // lateral_speed and yaw_rate.
+  std::vector<CommandKeyframe> command_profile;
   double duration = 20.0;            // s of walking (or standing) after the start-up
   double physics_dt = 0.001;         // s
   bool realtime = false;             // MPC on its own thread, simulation paced to wall time (not deterministic)
-  std::vector<robot::ExternalForce> pushes;
+  std::vector<robot::ExternalForce> pushes;       // start times in s of simulation time
+  std::vector<robot::ExternalForce> walk_pushes;  // start times in s since walking starts
+  HandlerLeash leash;                             // the handler's spring-damper pull at the harness
   // The handler's pull at the harness point during the whole walk: magnitude (N),
   // directed backward and upward at `drag_angle` above the horizontal (the paper: 25 N, 45 deg).
   double drag_force = 0.0;
@@ -40,7 +49,13 @@ struct RunOptions {
   double push_force = 0.0;     // N (the paper: 100 N)
   double push_duration = 0.01; // s
   double push_time = 5.0;      // s since the walk started
+  // What counts as a fall (the trunk origin's height, roll or pitch).
+  double fall_height = 0.15;         // m
+  double fall_tilt = 1.0;            // rad
+  std::string scenario_name;         // for the summary
   std::string output_dir;            // "" = write nothing
+  std::string video_path;            // "" = no video; else an MP4 rendered off-screen (viz/video_recorder.h)
+  viz::VideoOptions video;           // size, fps, camera of the video
 };
 
 // Phase boundaries of the start-up sequence (seconds of simulation time).

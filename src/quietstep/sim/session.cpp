@@ -1,0 +1,200 @@
+#include "quietstep/sim/session.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include "quietstep/common/paths.h"
+#include "quietstep/common/so3.h"
+#include "quietstep/control/mpc_factory.h"
+#include "quietstep/model/robot_model.h"
+
+namespace quietstep::sim {
+
+namespace {
+
+constexpr double kSteadyMargin = 1.0;  // s after the command ramp before speeds count
+
+// Why the robot is considered fallen, or "" if it is not.
+std::string fallReason(const robot::GroundTruth& truth, behavior::Mode mode, const RunOptions& o) {
+  const Vec3 rpy = so3::rollPitchYaw(truth.state.rotation());
+  if (truth.state.position_world.z() < o.fall_height) return "trunk below " + std::to_string(o.fall_height) + " m";
+  if (std::abs(rpy.x()) > o.fall_tilt) return "roll beyond " + std::to_string(o.fall_tilt) + " rad";
+  if (std::abs(rpy.y()) > o.fall_tilt) return "pitch beyond " + std::to_string(o.fall_tilt) + " rad";
+  if (mode == behavior::Mode::kDamping) return "controller entered damping";
+  return "";
+}
+
+control::ControllerConfig loadConfig(const RunOptions& o) {
+  const control::ControllerConfig base =
+      o.config_path.empty() ? control::ControllerConfig{} : control::loadControllerConfig(projectPath(o.config_path));
+  return o.config_overrides.empty() ? base : control::controllerConfigFromYaml(o.config_overrides, base);
+}
+
+void validateOptions(const RunOptions& o) {
+  if (!(o.duration > 0.0 && o.duration <= 3600.0)) throw std::runtime_error("run: --duration must be in (0, 3600] s");
+  if (!std::isfinite(o.speed) || std::abs(o.speed) > 3.0) throw std::runtime_error("run: --speed must be in [-3, 3] m/s");
+  if (!std::isfinite(o.lateral_speed) || std::abs(o.lateral_speed) > 1.0)
+    throw std::runtime_error("run: --lateral-speed must be in [-1, 1] m/s");
+  if (!std::isfinite(o.yaw_rate) || std::abs(o.yaw_rate) > 5.0)
+    throw std::runtime_error("run: --yaw-rate must be in [-5, 5] rad/s");
+  if (!(o.drag_force >= 0.0 && o.drag_force <= 200.0)) throw std::runtime_error("run: --drag must be in [0, 200] N");
+  if (!(o.push_force >= 0.0 && o.push_force <= 1000.0)) throw std::runtime_error("run: --push must be in [0, 1000] N");
+  if (!(o.push_time >= 0.0)) throw std::runtime_error("run: --push-time must be >= 0 s");
+  if (o.estimator != "kalman" && o.estimator != "ground-truth")
+    throw std::runtime_error("run: --estimator must be kalman or ground-truth, not '" + o.estimator + "'");
+  if (!(o.command_delay >= 0.0 && o.command_delay <= 0.1))
+    throw std::runtime_error("run: --command-delay must be in [0, 0.1] s");
+  if (!(o.fall_height >= 0.0 && o.fall_height < 0.3)) throw std::runtime_error("run: fall_height must be in [0, 0.3) m");
+  if (!(o.fall_tilt > 0.0 && o.fall_tilt <= 3.2)) throw std::runtime_error("run: fall_tilt must be in (0, 3.2] rad");
+  try {
+    validateCommandProfile(o.command_profile);
+    if (o.leash.enabled) validateHandlerLeash(o.leash);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("run: ") + e.what());
+  }
+}
+
+// The scene file: the named one, or a generated terrain (in the output folder, else a temp file).
+std::string sceneFile(const RunOptions& o) {
+  if (o.terrain.type.empty()) return scenePath(o.scene);
+  static int counter = 0;
+  const std::string path =
+      o.output_dir.empty() ? (std::filesystem::temp_directory_path() /
+                              ("quietstep-terrain-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".xml"))
+                                 .string()
+                           : o.output_dir + "/scene.xml";
+  try {
+    return writeTerrainScene(o.terrain, path);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("run: ") + e.what());
+  }
+}
+
+robot::MujocoRobotConfig simulatorConfig(const RunOptions& o, const RunTimeline& timeline) {
+  robot::MujocoRobotConfig c = o.ideal_sensors ? robot::MujocoRobotConfig::ideal(scenePath(o.scene))
+                                               : robot::MujocoRobotConfig{};
+  c.scene_path = sceneFile(o);
+  c.physics_dt = o.physics_dt;
+  if (!o.ideal_sensors) c.command_delay = o.command_delay;
+  c.seed = o.seed;
+  c.mismatch = o.mismatch;
+  for (robot::SensorFault fault : o.sensor_faults) {
+    fault.start += timeline.walk_start;
+    c.sensor_faults.push_back(fault);
+  }
+  return c;
+}
+
+std::unique_ptr<estimation::StateEstimator> makeEstimator(const RunOptions& o, const control::ControllerConfig& config,
+                                                          const model::RobotModel& model, robot::MujocoRobot& robot) {
+  if (o.estimator == "ground-truth")
+    return std::make_unique<estimation::GroundTruthEstimator>([&robot] { return robot.groundTruth().state; });
+  return std::make_unique<estimation::LinearKalmanFilter>(model, config.kalman);
+}
+
+// The handler's leash as a force field at the harness site.
+void addLeash(robot::MujocoRobot& robot, const HandlerLeash& leash, double walk_start) {
+  const robot::ExternalForce at = robot.forceAtSite("harness", Vec3::Zero(), 0.0, 0.0);
+  auto harness_start = std::make_shared<std::optional<Vec3>>();
+  robot.addForceField(at.body, at.point_body, [leash, walk_start, at, harness_start](const robot::GroundTruth& g) {
+    const double t = g.time - walk_start;
+    if (t < 0.0) return Vec3(Vec3::Zero());
+    const Mat3 R = g.state.rotation();
+    const Vec3 position = g.state.position_world + R * at.point_body;
+    const Vec3 velocity = g.state.velocity_world + R * g.state.omega_body.cross(at.point_body);
+    if (!*harness_start) *harness_start = position;
+    return leashForce(leash, t, **harness_start, position, velocity);
+  });
+}
+
+}  // namespace
+
+std::string scenePath(const std::string& scene) {
+  const bool is_path = scene.find('/') != std::string::npos ||
+                       (scene.size() > 4 && scene.substr(scene.size() - 4) == ".xml");
+  const std::string path = is_path ? scene : projectPath("models/go1/scenes/" + scene + ".xml");
+  if (!std::filesystem::exists(path)) throw std::runtime_error("run: scene '" + scene + "' not found (" + path + ")");
+  return path;
+}
+
+Session::Session(const RunOptions& o) : options_(o) {
+  validateOptions(o);
+  config_ = loadConfig(o);
+  timeline_.walk_start = timeline_.start_request + config_.stand_up.duration + config_.min_stand_time + 0.3;
+  timeline_.end = timeline_.walk_start + o.duration;
+  if (!o.output_dir.empty()) std::filesystem::create_directories(o.output_dir);
+  robot_ = std::make_unique<robot::MujocoRobot>(simulatorConfig(o, timeline_));
+  const std::string model_path = projectPath(o.robot_model.empty() ? "models/go1/go1.xml" : o.robot_model);
+  model_ = std::make_shared<model::RobotModel>(model_path);
+  controller_ = std::make_unique<control::LocomotionController>(
+      config_, model_, makeEstimator(o, config_, *model_, *robot_), control::makeMpcRunner(o.controller, config_, o.realtime));
+  addDisturbances();
+}
+
+Session::~Session() = default;
+
+void Session::addDisturbances() {
+  const RunOptions& o = options_;
+  robot::MujocoRobot& robot = *robot_;
+  for (const auto& push : o.pushes) robot.addExternalForce(push);
+  if (o.drag_force > 0.0) {
+    const Vec3 drag = o.drag_force * Vec3(-std::cos(o.drag_angle), 0.0, std::sin(o.drag_angle));
+    robot.addExternalForce(robot.forceAtSite("harness", drag, timeline_.walk_start, o.duration + 1.0));
+  }
+  for (robot::ExternalForce push : o.walk_pushes) {
+    push.start += timeline_.walk_start;
+    robot.addExternalForce(push);
+  }
+  if (o.leash.enabled) addLeash(robot, o.leash, timeline_.walk_start);
+  if (o.push_force > 0.0) {
+    robot::ExternalForce push;
+    push.force_world = Vec3(0.0, o.push_force, 0.0);
+    push.start = timeline_.walk_start + o.push_time;
+    push.duration = o.push_duration;
+    robot.addExternalForce(push);
+  }
+}
+
+planning::VelocityCommand Session::scriptedCommand(double t) const {
+  const RunOptions& o = options_;
+  if (o.command_profile.empty()) return {o.speed, o.lateral_speed, o.yaw_rate};
+  return commandAt(o.command_profile, t - timeline_.walk_start);
+}
+
+double Session::steadyStart() const {
+  if (!options_.walk) return 0.0;
+  const planning::VelocityCommand first = scriptedCommand(timeline_.walk_start);
+  const double ramp = std::max(std::max(std::abs(first.vx), std::abs(first.vy)) / config_.command_limits.max_accel,
+                               std::abs(first.yaw_rate) / config_.command_limits.max_yaw_accel);
+  return ramp + kSteadyMargin;
+}
+
+void Session::tick(const planning::VelocityCommand& command) {
+  sensors_ = robot_->read();
+  truth_at_sample_ = robot_->groundTruth();
+  const double t = sensors_.time;
+  if (t >= timeline_.start_request) controller_->requestStart();
+  if (options_.walk && t >= timeline_.walk_start) {
+    controller_->requestWalk(true);
+    controller_->setVelocityTarget(command);
+  }
+  command_ = controller_->tick(sensors_);
+  robot_->write(command_);
+  robot_->step(config_.control_dt);
+  truth_ = robot_->groundTruth();
+}
+
+std::string Session::fallReason() const {
+  if (time() < timeline_.walk_start) return "";
+  std::string reason = sim::fallReason(truth_, controller_->mode(), options_);
+  if (!reason.empty() && controller_->safety().tripped()) reason += " (" + controller_->safety().detail() + ")";
+  return reason;
+}
+
+}  // namespace quietstep::sim

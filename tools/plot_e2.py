@@ -1,0 +1,102 @@
+#!/usr/bin/python3
+"""E2 noise and smoothness figures from a finished sweep (quietstep sweep config/experiments/e2-noise.yaml).
+
+  /usr/bin/python3 tools/plot_e2.py [SWEEP_DIR] [FIGURE_DIR]
+
+e2_noise_stride.png: the impact-noise proxy relative to the default-like profile at the same
+speed (dB(rel), a simulation proxy: 0 dB = default-like), touchdown speed and stride length
+against speed. e2_traces.png: forward velocity and pitch/roll-rate traces at 1.0 m/s.
+Prints the Markdown table.
+"""
+import csv
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+PROFILES = ["default-like", "quiet"]
+COLORS = {"default-like": "tab:red", "quiet": "tab:blue"}
+
+
+def walk_columns(log_path, names):
+    out = {n: [] for n in ["t"] + names}
+    t0 = None
+    with open(log_path) as f:
+        for row in csv.DictReader(f):
+            if t0 is None and row["mode"] != "walk":
+                continue
+            time = float(row["t"])
+            t0 = time if t0 is None else t0
+            out["t"].append(time - t0)
+            for n in names:
+                out[n].append(float(row[n]))
+    return out
+
+
+def main():
+    sweep_dir = sys.argv[1] if len(sys.argv) > 1 else "out/experiments/e2"
+    figure_dir = sys.argv[2] if len(sys.argv) > 2 else "docs/figures"
+    os.makedirs(figure_dir, exist_ok=True)
+    rows = list(csv.DictReader(open(os.path.join(sweep_dir, "results.csv"))))
+    speeds = sorted({r["speed"] for r in rows}, key=float)
+    get = {(r["profile"], r["speed"]): r for r in rows}
+
+    print("| speed (m/s) | profile | fell | speed (m/s) | noise proxy dB(rel) | touchdown speed mean / p95 (m/s) |"
+          " stride (m) | steps/s | RMS roll / pitch rate (rad/s) | vertical accel RMS (m/s²) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    rel = {p: [] for p in PROFILES}
+    for s in speeds:
+        base = get.get(("default-like", s))
+        for p in PROFILES:
+            r = get.get((p, s))
+            if r is None:
+                continue
+            db = float(r["impact_noise_proxy_db"]) - float(base["impact_noise_proxy_db"]) if base else float("nan")
+            rel[p].append(db)
+            print(f"| {s} | {p} | {'yes' if r['fell'] == 'true' else 'no'} | {float(r['mean_forward_speed_mps']):.3f} | "
+                  f"{db:+.1f} | {float(r['touchdown_speed_mean_mps']):.3f} / {float(r['touchdown_speed_p95_mps']):.3f} | "
+                  f"{float(r['stride_length_m']):.3f} | {float(r['step_frequency_hz']):.2f} | "
+                  f"{float(r['rms_roll_rate_radps']):.3f} / {float(r['rms_pitch_rate_radps']):.3f} | "
+                  f"{float(r['vertical_accel_rms_mps2']):.2f} |")
+
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.5))
+    xs = [float(s) for s in speeds]
+    for p in PROFILES:
+        axes[0].plot(xs, rel[p], "o-", color=COLORS[p], label=p)
+        axes[1].plot(xs, [float(get[(p, s)]["touchdown_speed_mean_mps"]) for s in speeds], "o-", color=COLORS[p])
+        axes[2].plot(xs, [float(get[(p, s)]["stride_length_m"]) for s in speeds], "o-", color=COLORS[p])
+    axes[0].set_ylabel("impact-noise proxy, dB(rel)")
+    axes[0].set_title("noise proxy (0 dB = default-like)", fontsize=10)
+    axes[1].set_title("mean touchdown normal speed (m/s)", fontsize=10)
+    axes[2].set_title("stride length (m)", fontsize=10)
+    for ax in axes:
+        ax.set_xlabel("commanded speed (m/s)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("E2 (simulation; the noise number is a proxy, not a sound measurement)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figure_dir, "e2_noise_stride.png"), dpi=70)
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 6), sharex=True)
+    for p in PROFILES:
+        log = os.path.join(sweep_dir, f"profile={p},speed=1.0", "log.csv")
+        if not os.path.exists(log):
+            continue
+        c = walk_columns(log, ["vx", "wx_body", "wy_body"])
+        for ax, n in zip(axes, ["vx", "wy_body", "wx_body"]):
+            ax.plot(c["t"][::2], c[n][::2], color=COLORS[p], lw=0.6, label=p)
+    for ax, title in zip(axes, ["forward velocity (m/s, world x)", "pitch rate (rad/s)", "roll rate (rad/s)"]):
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[2].set_xlabel("time since walking started (s), 1.0 m/s commanded")
+    axes[2].set_xlim(5, 8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figure_dir, "e2_traces.png"), dpi=70)
+
+
+if __name__ == "__main__":
+    main()

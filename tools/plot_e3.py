@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+"""E3 figure and table from a finished sweep (quietstep sweep config/experiments/e3-slippery-turn.yaml).
+
+  /usr/bin/python3 tools/plot_e3.py [SWEEP_DIR] [FIGURE_DIR]
+
+For each controller: the commanded and achieved yaw rate over the ramp, and the largest
+yaw rate held (1 s moving average of the achieved rate) before the robot fell or the run ended.
+Writes e3_yaw_ramp.png and prints a Markdown table.
+"""
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+CONTROLLERS = ["cmpc-fixed", "cmpc-fast", "nmpc"]
+COLORS = {"cmpc-fixed": "tab:red", "cmpc-fast": "tab:orange", "nmpc": "tab:blue"}
+
+
+def yaw_rates(log_path):
+    """Time since walking, commanded and achieved (world z) yaw rate, at 500 Hz."""
+    t, cmd, rate = [], [], []
+    t0 = None
+    with open(log_path) as f:
+        for row in csv.DictReader(f):
+            if t0 is None and row["mode"] != "walk":
+                continue
+            time = float(row["t"])
+            t0 = time if t0 is None else t0
+            # World yaw rate from body rates and attitude: wz_world = R[2,:] . w_body.
+            roll, pitch = float(row["roll"]), float(row["pitch"])
+            wx, wy, wz = float(row["wx_body"]), float(row["wy_body"]), float(row["wz_body"])
+            r2 = (-math.sin(pitch), math.cos(pitch) * math.sin(roll), math.cos(pitch) * math.cos(roll))
+            t.append(time - t0)
+            cmd.append(float(row["cmd_yaw_rate"]))
+            rate.append(r2[0] * wx + r2[1] * wy + r2[2] * wz)
+    return t, cmd, rate
+
+
+def held_rate(t, rate, window=1.0):
+    """Largest 1 s moving average of the achieved yaw rate."""
+    if not t:
+        return 0.0
+    n = max(1, int(round(window / (t[1] - t[0])))) if len(t) > 1 else 1
+    best, acc = 0.0, 0.0
+    for i, r in enumerate(rate):
+        acc += r
+        if i >= n:
+            acc -= rate[i - n]
+        if i >= n - 1:
+            best = max(best, acc / n)
+    return best
+
+
+def main():
+    sweep_dir = sys.argv[1] if len(sys.argv) > 1 else "out/experiments/e3"
+    figure_dir = sys.argv[2] if len(sys.argv) > 2 else "docs/figures"
+    os.makedirs(figure_dir, exist_ok=True)
+    results = {r["controller"]: r for r in csv.DictReader(open(os.path.join(sweep_dir, "results.csv")))}
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    print("| controller | fell | fell at (s) | largest yaw rate held for 1 s (rad/s) |")
+    print("|---|---|---|---|")
+    for c in CONTROLLERS:
+        log = os.path.join(sweep_dir, f"controller={c}", "log.csv")
+        if not os.path.exists(log):
+            continue
+        t, cmd, rate = yaw_rates(log)
+        ax.plot(t[::5], rate[::5], color=COLORS[c], lw=0.7, label=f"{c} (achieved)")
+        r = results.get(c, {})
+        fell = r.get("fell") == "true"
+        print(f"| {c} | {'yes' if fell else 'no'} | {r.get('failure_time_s', '') if fell else '-'} | "
+              f"{held_rate(t, rate):.2f} |")
+        if c == CONTROLLERS[-1]:
+            ax.plot(t[::5], cmd[::5], color="k", lw=0.8, ls="--", label="commanded (after rate limit)")
+    ax.set_xlabel("time since the ramp started (s)")
+    ax.set_ylabel("yaw rate (rad/s)")
+    ax.set_title("E3: turning in place on a mu = 0.15 floor, yaw-rate ramp (simulation)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figure_dir, "e3_yaw_ramp.png"), dpi=70)
+
+
+if __name__ == "__main__":
+    main()
