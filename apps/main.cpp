@@ -63,6 +63,7 @@ quietstep::sim::RunOptions scenarioOptions(const CLI::App& run, const std::strin
 }
 
 int runSweepCommand(const std::string& file, int jobs) {
+  if (jobs < 1 || jobs > 64) throw std::runtime_error("sweep: --jobs must be in [1, 64]");
   const quietstep::sim::Sweep sweep = quietstep::sim::loadSweep(quietstep::projectPath(file));
   std::printf("quietstep sweep %s: %zu runs, %d in parallel, into %s\n", sweep.name.c_str(), sweep.runs.size(), jobs,
               quietstep::projectPath(sweep.out_dir).c_str());

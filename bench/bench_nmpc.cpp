@@ -2,17 +2,22 @@
 // shifted by one control tick) at horizons 20 and 24, and the convex MPC on both
 // solvers (dense condensed Goldfarb-Idnani, stage-structured Riccati IPM), on the same
 // trot problem. Reports the median (and, with --benchmark_repetitions, the spread);
-// the p99 of a run of 2000 updates is printed by BM_NmpcUpdatePercentiles.
+// the p99 of a run of 2000 updates is printed by BM_NmpcUpdatePercentiles. The counter allocs_per_update
+// is the number of heap allocations (malloc, realloc, calloc) inside setProblem() + iterate().
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
 #include <vector>
 
 #include "quietstep/mpc/convex_mpc.h"
 #include "quietstep/mpc/convex_mpc_sparse.h"
 #include "quietstep/mpc/nmpc.h"
+
+// Counts heap allocations (for the steady-state checks).
+#include "../tests/support/malloc_counter.h"
 
 namespace {
 
@@ -66,15 +71,25 @@ void runUpdates(benchmark::State& state, Solver& solver, int horizon, double dt)
   for (int i = 0; i < 64; ++i) problems.push_back(trotProblem(horizon, dt, t + 0.002 * i));
   size_t i = 0;
   int qp_iterations = 0, n = 0;
+  long allocations = 0;
   for (auto _ : state) {
+#if QS_COUNT_MALLOC
+    g_allocations = 0;
+    g_counting = true;
+#endif
     solver.setProblem(problems[i]);
     const MpcStatus status = solver.iterate();
+#if QS_COUNT_MALLOC
+    g_counting = false;
+    allocations += g_allocations;
+#endif
     if (status != MpcStatus::kOk) state.SkipWithError("solve failed");
     qp_iterations += solver.solution().qp_iterations;
     ++n;
     i = (i + 1) % problems.size();
   }
   state.counters["qp_iterations"] = n > 0 ? double(qp_iterations) / n : 0.0;
+  state.counters["allocs_per_update"] = n > 0 ? double(allocations) / n : 0.0;
 }
 
 void BM_NmpcUpdate(benchmark::State& state) {

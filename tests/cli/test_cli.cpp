@@ -58,6 +58,22 @@ TEST(Cli, BadInputGivesOneErrorLineAndNonZeroExit) {
   EXPECT_NE(runCli("run --speed fast").out.find("--speed"), std::string::npos);
 }
 
+TEST(Cli, ScenarioAndSweepErrorsAreOneLine) {
+  struct Case {
+    const char* args;
+    const char* names;
+  };
+  for (const Case& c : {Case{"run --scenario /no/such.yaml --out ''", "/no/such.yaml"},
+                        Case{"run --scenario config/scenarios/e1-balance.yaml --speed 1 --out ''", "--speed"},
+                        Case{"sweep /no/such-sweep.yaml", "/no/such-sweep.yaml"}, Case{"sweep", "file"},
+                        Case{"sweep config/experiments/e1-balance.yaml --jobs 0", "--jobs"}}) {
+    const Result r = runCli(c.args);
+    EXPECT_EQ(r.status, 1) << c.args;
+    EXPECT_EQ(lineCount(r.out), 1) << c.args << ": " << r.out;
+    EXPECT_NE(r.out.find(c.names), std::string::npos) << c.args << ": " << r.out;
+  }
+}
+
 TEST(Cli, RunWritesTheLogAndSummary) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "quietstep_cli_test";
   std::filesystem::remove_all(dir);

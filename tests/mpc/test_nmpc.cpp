@@ -12,6 +12,9 @@
 #include "quietstep/mpc/filter_line_search.h"
 #include "quietstep/mpc/nmpc.h"
 
+// Counts heap allocations (for the steady-state checks).
+#include "support/malloc_counter.h"
+
 namespace quietstep::mpc {
 namespace {
 
@@ -243,6 +246,29 @@ TEST(Nmpc, AFailedQpGivesNoForces) {
   EXPECT_EQ(nmpc.iterate(), MpcStatus::kQpFailed);
   EXPECT_FALSE(nmpc.solution().valid());
   EXPECT_TRUE(nmpc.solution().forces_world.empty());
+}
+
+// One update per control tick on an unchanged problem shape: no heap allocation once the first updates have
+// sized everything (the real-time loop must not call malloc).
+TEST(Nmpc, SteadyStateUpdatesAllocateNothing) {
+#if QS_COUNT_MALLOC
+  Nmpc nmpc;
+  MpcProblem p = trotProblem(24, 0.026, 1.0);
+  for (int i = 0; i < 30; ++i) {
+    p.time += 0.002;
+    p.x0.com_world.x() += 0.002;
+    if (i == 5) {
+      g_allocations = 0;
+      g_counting = true;
+    }
+    nmpc.setProblem(p);
+    ASSERT_EQ(nmpc.iterate(), MpcStatus::kOk);
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations, 0);
+#else
+  GTEST_SKIP() << "malloc is owned by the sanitizer";
+#endif
 }
 
 TEST(ConvexMpcSparse, EqualsTheCondensedDenseConvexMpc) {

@@ -16,33 +16,8 @@
 #include "quietstep/qp/dense_qp.h"
 #include "quietstep/qp/ocp_qp.h"
 
-// Heap-allocation counter for the "no allocation on a repeated shape" test. Interposing malloc catches
-// both operator new (libstdc++ calls malloc) and Eigen's own aligned_malloc. Not under AddressSanitizer,
-// which owns malloc itself.
-#if defined(__SANITIZE_ADDRESS__)
-#define QS_COUNT_MALLOC 0
-#else
-#define QS_COUNT_MALLOC 1
-extern "C" void* __libc_malloc(size_t size);
-extern "C" void* __libc_realloc(void* ptr, size_t size);
-extern "C" void* __libc_calloc(size_t n, size_t size);
-namespace {
-thread_local long g_allocations = 0;
-thread_local bool g_counting = false;
-}  // namespace
-extern "C" void* malloc(size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_malloc(size);
-}
-extern "C" void* realloc(void* ptr, size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_realloc(ptr, size);
-}
-extern "C" void* calloc(size_t n, size_t size) {
-  if (g_counting) ++g_allocations;
-  return __libc_calloc(n, size);
-}
-#endif
+// Counts heap allocations (for the steady-state checks).
+#include "support/malloc_counter.h"
 
 namespace quietstep::qp {
 namespace {
@@ -1011,6 +986,56 @@ TEST(RiccatiIpm, RepeatedShapeAllocatesNothing) {
 #else
   GTEST_SKIP() << "malloc is owned by the sanitizer";
 #endif
+}
+
+// The solver keeps what it built from Cx, Cu, R and S while they stay bitwise the same (set-up cache):
+// a solver that has seen other problems must give exactly what a fresh one gives, whatever changed.
+TEST(RiccatiIpm, SetUpCacheFollowsChangedRowsWeightsAndDecoupling) {
+  std::mt19937 rng(85);
+  SrbSpec trot;
+  trot.horizon = 24;
+  SrbSpec shifted = trot;
+  shifted.phase_length = 7;  // other stance feet on some stages: rows, B columns and decoupling change
+  SrbSpec standing = trot;
+  standing.stance_feet = 4;  // more rows per stage
+  RandomSpec random;
+  random.horizon = 24;
+  random.decoupled = {2, 7};
+  std::vector<OcpQp> sequence;
+  const OcpQp base = srbProblem(trot, rng);
+  sequence.push_back(base);
+  sequence.push_back(srbProblem(shifted, rng));
+  sequence.push_back(base);
+  OcpQp weights = base;  // same sizes, one input weight and one row entry changed
+  weights.stages[3].R(4, 4) *= 2.0;
+  for (int i = 0; i < weights.stages[5].Cu.rows(); ++i) {
+    for (int j = 0; j < kOcpNu; ++j) {
+      if (weights.stages[5].Cu(i, j) != 0.0) weights.stages[5].Cu(i, j) *= 1.5;
+    }
+  }
+  sequence.push_back(weights);
+  OcpQp invalid = base;  // a NaN where the cached copy has a number: must not pass as "unchanged"
+  invalid.stages[4].Cu(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  sequence.push_back(invalid);
+  sequence.push_back(base);
+  sequence.push_back(srbProblem(standing, rng));
+  sequence.push_back(randomOcp(random, rng));
+  sequence.push_back(base);
+  RiccatiIpmSolver reused;
+  for (size_t n = 0; n < sequence.size(); ++n) {
+    SCOPED_TRACE(n);
+    RiccatiIpmSolver fresh;
+    OcpSolution a, b;
+    const QpStatus status = reused.solve(sequence[n], a);
+    EXPECT_EQ(status, fresh.solve(sequence[n], b));
+    EXPECT_EQ(status, n == 4 ? QpStatus::kInvalidProblem : QpStatus::kSolved);
+    EXPECT_EQ(a.iterations, b.iterations);
+    ASSERT_EQ(a.u.size(), b.u.size());
+    for (size_t k = 0; k < a.u.size(); ++k) {
+      EXPECT_EQ(a.u[k], b.u[k]);
+      EXPECT_EQ(a.x[k + 1], b.x[k + 1]);
+    }
+  }
 }
 
 TEST(RiccatiIpm, CopiedSolversDoNotShareState) {

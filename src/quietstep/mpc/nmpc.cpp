@@ -13,9 +13,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kRowsPerFoot = kPyramidRows;  // friction pyramid and normal-force bound per stance foot
 
-// Weight-supporting vertical forces shared by the stance feet of each step.
-std::vector<Vec12> referenceForces(const MpcProblem& p) {
-  std::vector<Vec12> f(p.horizon, Vec12::Zero());
+// Weight-supporting vertical forces shared by the stance feet of each step (into f, reusing its storage).
+void referenceForces(const MpcProblem& p, std::vector<Vec12>& f) {
+  f.assign(p.horizon, Vec12::Zero());
   const double weight = -p.params.mass * p.params.gravity_world.z();
   for (int k = 0; k < p.horizon; ++k) {
     int stance = 0;
@@ -24,7 +24,6 @@ std::vector<Vec12> referenceForces(const MpcProblem& p) {
     for (Leg leg : kAllLegs)
       if (p.contacts[k][legIndex(leg)]) f[k][footBlock(leg) + 2] = weight / stance;
   }
-  return f;
 }
 
 }  // namespace
@@ -73,6 +72,9 @@ struct Nmpc::Impl {
   qp::RiccatiIpmSolver solver;
   std::vector<SrbState> x_trial;
   std::vector<Vec12> u_trial;
+  // Scratch of shiftIterate(), kept so that a steady run of updates allocates nothing.
+  std::vector<SrbState> x_shift;
+  std::vector<Vec12> u_shift;
 
   MpcSolution solution;
   Diagnostics diagnostics;
@@ -85,6 +87,7 @@ struct Nmpc::Impl {
   void coldStart();
   void zeroSwingForces(std::vector<Vec12>& forces) const;
   double violation(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const;
+  double defectNorm() const;
   double cost(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const;
   SrbTangent stateResidual(int k, const SrbState& s) const;
   void linearise();
@@ -104,8 +107,10 @@ void Nmpc::Impl::shiftIterate() {
   // Re-sample the previous solution on the new time grid: states by geodesic
   // interpolation between nodes, forces held per step.
   const int n_old = static_cast<int>(u.size());
-  std::vector<SrbState> x_new(N() + 1);
-  std::vector<Vec12> u_new(N());
+  std::vector<SrbState>& x_new = x_shift;
+  std::vector<Vec12>& u_new = u_shift;
+  x_new.resize(N() + 1);
+  u_new.resize(N());
   for (int k = 0; k <= N(); ++k) {
     const double s = std::clamp((problem.time + k * problem.dt - iterate_time) / iterate_dt, 0.0, double(n_old));
     const int i = std::min(static_cast<int>(std::floor(s)), n_old - 1);
@@ -124,8 +129,8 @@ void Nmpc::Impl::shiftIterate() {
         u_new[k].segment<3>(footBlock(leg)) = f_ref[k].segment<3>(footBlock(leg));
     }
   }
-  x = std::move(x_new);
-  u = std::move(u_new);
+  x.swap(x_new);
+  u.swap(u_new);
 }
 
 void Nmpc::Impl::zeroSwingForces(std::vector<Vec12>& forces) const {
@@ -138,6 +143,13 @@ double Nmpc::Impl::violation(const std::vector<SrbState>& xs, const std::vector<
   double sse = 0.0;
   for (int k = 0; k < N(); ++k)
     sse += difference(xs[k + 1], model->step(xs[k], us[k], problem.feet_world[k], problem.dt)).squaredNorm();
+  return std::sqrt(sse);
+}
+
+// violation(x, u) from the defects linearise() computed (the same numbers, without 24 more model steps).
+double Nmpc::Impl::defectNorm() const {
+  double sse = 0.0;
+  for (int k = 0; k < N(); ++k) sse += defect[k].squaredNorm();
   return std::sqrt(sse);
 }
 
@@ -252,7 +264,7 @@ bool Nmpc::Impl::sqpIteration() {
   diagnostics.qp_iterations += qp_solution.iterations;
   if (status != qp::QpStatus::kSolved) return false;
 
-  const LinePoint current{violation(x, u), cost(x, u)};
+  const LinePoint current{defectNorm(), cost(x, u)};
   diagnostics.violation_before = current.violation;
   diagnostics.cost_before = current.merit;
   auto trial = [&](double alpha) {
@@ -297,8 +309,13 @@ void Nmpc::setProblem(const MpcProblem& problem) {
   m.problem = problem;
   m.valid = isValidProblem(problem);
   if (!m.valid) return;
-  m.model = std::make_unique<SrbModel>(problem.params, SrbModelOptions{m.settings.exact_exponential});
-  m.f_ref = referenceForces(problem);
+  const SrbModelOptions options{m.settings.exact_exponential};
+  if (m.model) {
+    *m.model = SrbModel(problem.params, options);  // no allocation per update
+  } else {
+    m.model = std::make_unique<SrbModel>(problem.params, options);
+  }
+  referenceForces(problem, m.f_ref);
   if (m.has_iterate && m.x.size() >= 2) {
     m.shiftIterate();
   } else {

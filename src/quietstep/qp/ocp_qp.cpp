@@ -16,16 +16,19 @@
 // size is rounded up to 3, 6, 9 or 12 (padded with decoupled inputs, which the recursion handles exactly)
 // so that every product has a compile-time size. For a trot (two swing feet) this halves the input block.
 //
-// Cost per iteration (SRB trot, N = 24, callgrind): the factorisation ~47 % (products with A or B on the
-// right as column axpys over their non-zeros, H_uu = L L^T, Y = L^{-1} H_ux, P = Q~ + A^T P A - Y^T Y),
-// the directions ~27 % (predictor, corrector and, late, one refinement: a backward pass and a rollout
-// each), the residuals ~12 %, the sparse constraint rows ~10 %, the per-solve set-up ~5 %.
+// Cost (NMPC update, N = 24, callgrind, 3.2 M instructions): the factorisation ~50 % (products with A or B
+// on the right as column axpys over their non-zeros, H_uu = L L^T, Y = L^{-1} H_ux, the lower triangle of
+// P = Q~ + A^T P A - Y^T Y), the directions ~25 % (predictor, corrector and, late, one refinement: a
+// backward pass and a rollout each, dense A and B products), the sparse constraint rows ~15 %, the
+// residuals ~8 %, the per-solve set-up ~5 % (patterns and data checks of A, B and Q; what follows from Cx,
+// Cu, R and S is cached while they stay the same, see StageWork).
 #include "quietstep/qp/ocp_qp.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 #include <Eigen/Cholesky>
@@ -71,20 +74,26 @@ struct RowEntry {
   double val;
 };
 
-template <typename Derived>
-bool isSymmetric(const Eigen::MatrixBase<Derived>& m) {
-  const double tol = kSymmetryTol * m.cwiseAbs().maxCoeff();
-  for (Eigen::Index j = 0; j < m.cols(); ++j) {
-    for (Eigen::Index i = j + 1; i < m.rows(); ++i) {
-      if (std::abs(m(i, j) - m(j, i)) > tol) return false;
-    }
-  }
-  return true;
+// One term of C^T W C for a stage matrix (Qt, St or Rt, column-major `index`, input rows and columns in
+// block order): matrix[index] += w[first_row + row] * coeff, coeff the product of the two row entries.
+struct HessianTerm {
+  int row;  // local row of the stage
+  int index;
+  double coeff;
+};
+
+// A stage's x_k and u_k stacked, the operand of its constraint rows (RowEntry::col indexes it).
+using StageVec = Eigen::Matrix<double, kNx + kNu, 1>;
+
+inline StageVec stacked(const OcpVecX& x, const OcpVecU& u) {
+  StageVec z;
+  z.head<kNx>() = x;
+  z.tail<kNu>() = u;
+  return z;
 }
 
 // Every entry finite. x * 0 is 0 for a finite x and NaN otherwise, so the sum is exactly 0 only then: a
-// branch-free, vectorised reduction (Eigen's allFinite() tests entry by entry, ~5 % of an NMPC update when
-// it ran on every stage matrix of every solve and on every Riccati factor).
+// branch-free, vectorised reduction (Eigen's allFinite() tests entry by entry).
 template <typename Derived>
 bool finite(const Eigen::MatrixBase<Derived>& m) {
   return (m.array() * 0.0).sum() == 0.0;
@@ -95,25 +104,17 @@ bool rowsConsistent(const MatX& C, Eigen::Index m, Eigen::Index cols) {
   return C.rows() == m && (m == 0 || C.cols() == cols);
 }
 
-bool validStage(const OcpStage& st, bool terminal) {
-  const Eigen::Index m = st.d.size();
-  if (!rowsConsistent(st.Cx, m, kNx)) return false;
-  if (!finite(st.Q) || !finite(st.q) || !finite(st.d) || !finite(st.Cx)) return false;
-  if (!isSymmetric(st.Q)) return false;
-  if (terminal) return true;  // A, B, b, R, S, r and Cu are unused at k = N
-  if (!rowsConsistent(st.Cu, m, kNu)) return false;
-  if (!finite(st.A) || !finite(st.B) || !finite(st.b) || !finite(st.R) || !finite(st.S) || !finite(st.r) ||
-      !finite(st.Cu)) {
-    return false;
-  }
-  return isSymmetric(st.R);
-}
-
-bool validProblem(const OcpQp& problem) {
-  if (problem.stages.size() < 2 || !problem.x0.allFinite()) return false;
+// The data checks that need no matrix scan: sizes, and the vectors finite. The matrices are checked while
+// their sparsity patterns are built (Workspace::setupStage), which reads every entry anyway.
+bool validShapes(const OcpQp& problem) {
+  if (problem.stages.size() < 2 || !finite(problem.x0)) return false;
   const int N = problem.horizon();
   for (int k = 0; k <= N; ++k) {
-    if (!validStage(problem.stages[k], k == N)) return false;
+    const OcpStage& st = problem.stages[k];
+    const Eigen::Index m = st.d.size();
+    if (!rowsConsistent(st.Cx, m, kNx) || !finite(st.q) || !finite(st.d)) return false;
+    if (k == N) break;  // A, B, b, R, S, r and Cu are unused at k = N
+    if (!rowsConsistent(st.Cu, m, kNu) || !finite(st.b) || !finite(st.r)) return false;
   }
   return true;
 }
@@ -123,15 +124,24 @@ bool validSettings(const RiccatiIpmSettings& s) {
          std::isfinite(s.regularization);
 }
 
-// Input j of a stage is decoupled when only its own diagonal cost entry sees it.
-bool isDecoupled(const OcpStage& st, int j) {
+// Input j of a stage is decoupled when only its own diagonal cost entry sees it. This is the part of the
+// test that does not involve B (B's columns change with every NMPC linearisation; R, S and Cu rarely do).
+bool decoupledFromRowsAndCost(const OcpStage& st, int j) {
   if (!(st.R(j, j) > 0.0)) return false;
-  if (!st.B.col(j).isZero(0.0) || !st.S.row(j).isZero(0.0)) return false;
+  if (!st.S.row(j).isZero(0.0)) return false;
   if (st.Cu.rows() > 0 && !st.Cu.col(j).isZero(0.0)) return false;
   for (int i = 0; i < kNu; ++i) {
     if (i != j && (st.R(i, j) != 0.0 || st.R(j, i) != 0.0)) return false;
   }
   return true;
+}
+
+// Bitwise equality (sizes included) of a matrix with the copy kept from the previous set-up.
+template <typename Derived>
+bool sameAs(const Eigen::MatrixBase<Derived>& m, const Eigen::MatrixBase<Derived>& seen) {
+  if (m.rows() != seen.rows() || m.cols() != seen.cols()) return false;
+  const std::size_t bytes = sizeof(double) * static_cast<std::size_t>(m.size());
+  return bytes == 0 || std::memcmp(m.derived().data(), seen.derived().data(), bytes) == 0;
 }
 
 int roundUpBlock(int n) {
@@ -152,21 +162,61 @@ struct SparsePattern {
   std::array<double, kNx * kNx> val{};
 };
 
+// NaN and infinity count as non-zeros, so finite(pattern) checks the whole matrix.
 template <typename Derived>
 void buildPattern(const Eigen::MatrixBase<Derived>& m, SparsePattern& pattern) {
-  pattern.nnz = 0;
+  static_assert(Derived::SizeAtCompileTime > 0 && Derived::SizeAtCompileTime <= kNx * kNx, "fixed size");
+  int nnz = 0;
   for (int j = 0; j < m.cols(); ++j) {
-    pattern.col_begin[j] = pattern.nnz;
+    pattern.col_begin[j] = nnz;
     for (int i = 0; i < m.rows(); ++i) {
       const double v = m(i, j);
       if (v == 0.0) continue;
-      pattern.row[pattern.nnz] = static_cast<std::uint8_t>(i);
-      pattern.col[pattern.nnz] = static_cast<std::uint8_t>(j);
-      pattern.val[pattern.nnz] = v;
-      ++pattern.nnz;
+      pattern.row[nnz] = static_cast<std::uint8_t>(i);
+      pattern.col[nnz] = static_cast<std::uint8_t>(j);
+      pattern.val[nnz] = v;
+      ++nnz;
     }
   }
-  for (int j = static_cast<int>(m.cols()); j <= kNx; ++j) pattern.col_begin[j] = pattern.nnz;
+  for (int j = static_cast<int>(m.cols()); j <= kNx; ++j) pattern.col_begin[j] = nnz;
+  pattern.nnz = nnz;
+}
+
+// out = the pattern of the first `cols` columns of the matrix whose column i is column order[i] of `in`,
+// entries in the order buildPattern would give them.
+void permuteColumns(const SparsePattern& in, const std::array<int, kNu>& order, int cols, SparsePattern& out) {
+  int nnz = 0;
+  for (int i = 0; i < cols; ++i) {
+    out.col_begin[i] = nnz;
+    for (int e = in.col_begin[order[i]]; e < in.col_begin[order[i] + 1]; ++e, ++nnz) {
+      out.row[nnz] = in.row[e];
+      out.col[nnz] = static_cast<std::uint8_t>(i);
+      out.val[nnz] = in.val[e];
+    }
+  }
+  for (int i = cols; i <= kNx; ++i) out.col_begin[i] = nnz;
+  out.nnz = nnz;
+}
+
+// The non-zeros (and hence the matrix) finite; see finite() above.
+bool finite(const SparsePattern& p) {
+  double z = 0.0;
+  for (int e = 0; e < p.nnz; ++e) z += p.val[e] * 0.0;
+  return z == 0.0;
+}
+
+// |M - M^T| <= kSymmetryTol max |M| entry-wise, from the pattern of M: an asymmetric pair has a non-zero
+// entry, so comparing every non-zero with its mirror covers all pairs (and max |M| is over the non-zeros).
+// M must be finite (finite(pattern) first).
+template <typename Derived>
+bool isSymmetric(const Eigen::MatrixBase<Derived>& m, const SparsePattern& p) {
+  double max_abs = 0.0;
+  for (int e = 0; e < p.nnz; ++e) max_abs = std::max(max_abs, std::abs(p.val[e]));
+  const double tol = kSymmetryTol * max_abs;
+  for (int e = 0; e < p.nnz; ++e) {
+    if (std::abs(p.val[e] - m(p.col[e], p.row[e])) > tol) return false;
+  }
+  return true;
 }
 
 // out = init + X S for column-major fixed-size X (Rows x 12), column by column. Each output column is
@@ -230,12 +280,27 @@ struct StageWork {
   int block = kNu;                  // size of the Riccati input block (3, 6, 9 or 12)
   std::array<int, kNu> order{};     // order[i]: input at block position i (i < block), then the others
   std::array<int, kNu> position{};  // input -> block position, -1 when solved in closed form
-  OcpMatXU B;                       // B, S and R permuted to block order
-  OcpMatUX S;
+  OcpMatXU B;                       // B's block columns (block order; the others are not kept)
+  OcpMatUX S;                       // S and R permuted to block order
   OcpMatUU R;
   SparsePattern A_pattern;          // of A
   SparsePattern B_pattern;          // of the block columns of B (block order)
   SparsePattern Bo_pattern, Q_pattern, R_pattern, S_pattern;  // of B, Q, R, S (input order), for residuals
+  // Constraint rows: local row i has the entries [entry_begin[i], entry_begin[i + 1]) (ascending columns of
+  // (Cx Cu), see StageVec), and C^T W C is the sum of the Hessian terms.
+  std::vector<int> entry_begin;
+  std::vector<RowEntry> entries;
+  std::vector<HessianTerm> q_terms, s_terms, r_terms;
+  // Set-up cache. Everything above that follows from Cx, Cu, R and S alone (rows, R and S patterns, which
+  // inputs R, S and Cu leave decoupled) is rebuilt only when these differ bitwise from the copies kept here
+  // (the NMPC's rows and input weights stay the same from one update to the next; A, B and Q do not), and
+  // the block order, the permuted R and S and the Hessian terms only when the decoupled set changes too.
+  bool cached = false;
+  bool cached_terminal = false;
+  MatX Cx_seen, Cu_seen;
+  OcpMatUU R_seen;
+  OcpMatUX S_seen;
+  std::array<bool, kNu> free_input{};  // decoupledFromRowsAndCost() per input
   // Per iteration: Hessian with the constraint terms, Riccati factors.
   OcpMatXX Qt;
   OcpMatUX St;
@@ -245,10 +310,17 @@ struct StageWork {
   OcpMatXU Yt;   // (L^{-1} H_ux)^T (block columns); the feedback gain is K = -L^{-T} Yt^T
   OcpVecX p;     // cost-to-go gradient at x_k
   OcpVecU l;     // L^{-1} h_u (block order); the feedforward is -L^{-T} l
-  OcpVecX rxt;   // linear terms of the LQ problem being solved (x; u in input order; u in block order)
-  OcpVecU rut;
+  StageVec rt;   // linear terms of the LQ problem being solved: (x; u in input order), and u in block order
   OcpVecU rub;
 };
+
+// Row i of a stage's constraints (Cx_k Cu_k) times z = (x_k; u_k).
+inline double rowValue(const StageWork& sw, int i, const StageVec& z) {
+  const RowEntry* __restrict en = sw.entries.data();
+  double v = 0.0;
+  for (int e = sw.entry_begin[i]; e < sw.entry_begin[i + 1]; ++e) v += en[e].val * z[en[e].col];
+  return v;
+}
 
 struct IterateResiduals {
   double stationarity = 0.0;
@@ -281,8 +353,6 @@ struct RiccatiIpmSolver::Workspace {
   int N = 0;
   int M = 0;  // inequality rows in total
   std::vector<StageWork> stage;
-  std::vector<int> entry_begin;  // per global row (+1 sentinel): first entry
-  std::vector<RowEntry> entries;
   std::vector<double> d;         // right-hand sides of all rows
   std::vector<double> d_hat;     // d, and d - Cx_0 x0 on the rows of stage 0 (for the certificate)
   // Iterate and directions.
@@ -293,7 +363,8 @@ struct RiccatiIpmSolver::Workspace {
   VecX s, lam, ds, dlam, ds_aff, dlam_aff, rd, rc, w, t;
   double w_max = 0.0;  // max lambda_i / s_i of the current factorisation
 
-  void setup(const OcpQp& problem);
+  // Sizes the workspace and builds the problem's structure; false when the data checks fail.
+  bool setup(const OcpQp& problem);
   void coldStart(const OcpQp& problem, double mu0);
   void warmStart(const OcpQp& problem, const OcpSolution& start, double mu0);
   void initRows(double mu0);
@@ -312,14 +383,15 @@ struct RiccatiIpmSolver::Workspace {
   void rowDirection();
   void writeSolution(OcpSolution& solution, const IterateResiduals& res, int iterations) const;
 
-  // Constraint row products on stage k (x_k, u_k).
-  double rowValue(int row, const OcpVecX& xk, const OcpVecU& uk) const;
-  void scatterRows(int k, const VecX& y, double sign, OcpVecX& gx, OcpVecU& gu) const;
+  void scatterRows(int k, const VecX& y, double sign, StageVec& g) const;
   void addRowHessian(int k);
-  void buildStage(const OcpStage& st, StageWork& sw, bool terminal);
+  bool setupStage(const OcpStage& st, StageWork& sw, bool terminal);
+  static void buildRows(const OcpStage& st, StageWork& sw, bool terminal);
+  static void buildHessianTerms(StageWork& sw);
 };
 
-void RiccatiIpmSolver::Workspace::setup(const OcpQp& problem) {
+bool RiccatiIpmSolver::Workspace::setup(const OcpQp& problem) {
+  if (!validShapes(problem)) return false;
   N = problem.horizon();
   stage.resize(N + 1);
   M = 0;
@@ -327,16 +399,16 @@ void RiccatiIpmSolver::Workspace::setup(const OcpQp& problem) {
     stage[k].first_row = M;
     stage[k].num_rows = static_cast<int>(problem.stages[k].d.size());
     M += stage[k].num_rows;
+    if (!setupStage(problem.stages[k], stage[k], k == N)) return false;
   }
-  entry_begin.resize(M + 1);
-  entries.clear();
   d.resize(M);
   d_hat.resize(M);
-  for (int k = 0; k <= N; ++k) buildStage(problem.stages[k], stage[k], k == N);
-  entry_begin[M] = static_cast<int>(entries.size());
-  for (int i = 0; i < stage[0].num_rows; ++i) {
-    d_hat[i] = problem.stages[0].d[i] - problem.stages[0].Cx.row(i).dot(problem.x0);
+  for (int k = 0; k <= N; ++k) {
+    const VecX& dk = problem.stages[k].d;
+    std::copy(dk.data(), dk.data() + dk.size(), d.begin() + stage[k].first_row);
   }
+  d_hat = d;
+  for (int i = 0; i < stage[0].num_rows; ++i) d_hat[i] -= problem.stages[0].Cx.row(i).dot(problem.x0);
   x.resize(N + 1);
   dx.resize(N + 1);
   cdx.resize(N + 1);
@@ -351,99 +423,135 @@ void RiccatiIpmSolver::Workspace::setup(const OcpQp& problem) {
   du.resize(N);
   ru.resize(N);
   for (VecX* v : {&s, &lam, &ds, &dlam, &ds_aff, &dlam_aff, &rd, &rc, &w, &t}) v->resize(M);
+  return true;
 }
 
-// Sparse rows (the friction pyramid has 2 non-zeros a row), decoupled inputs and the block order.
-void RiccatiIpmSolver::Workspace::buildStage(const OcpStage& st, StageWork& sw, bool terminal) {
+// Patterns, data checks of the matrices, decoupled inputs and the block order of one stage. Cx, Cu, R and
+// S equal to the last set-up's (bitwise) were checked then and keep what was built from them.
+bool RiccatiIpmSolver::Workspace::setupStage(const OcpStage& st, StageWork& sw, bool terminal) {
+  buildPattern(st.Q, sw.Q_pattern);
+  if (!finite(sw.Q_pattern) || !isSymmetric(st.Q, sw.Q_pattern)) return false;
+  const bool same = sw.cached && sw.cached_terminal == terminal && sameAs(st.Cx, sw.Cx_seen) &&
+                    (terminal || (sameAs(st.Cu, sw.Cu_seen) && sameAs(st.R, sw.R_seen) && sameAs(st.S, sw.S_seen)));
+  if (!same) {
+    sw.cached = false;
+    if (!finite(st.Cx)) return false;
+    if (!terminal) {
+      if (!finite(st.Cu) || !finite(st.S)) return false;
+      buildPattern(st.R, sw.R_pattern);
+      if (!finite(sw.R_pattern) || !isSymmetric(st.R, sw.R_pattern)) return false;
+      buildPattern(st.S, sw.S_pattern);
+      for (int j = 0; j < kNu; ++j) sw.free_input[j] = decoupledFromRowsAndCost(st, j);
+    }
+    buildRows(st, sw, terminal);
+    sw.Cx_seen = st.Cx;
+    if (!terminal) {
+      sw.Cu_seen = st.Cu;
+      sw.R_seen = st.R;
+      sw.S_seen = st.S;
+    }
+  }
+  if (terminal) {
+    if (!same) buildHessianTerms(sw);
+  } else {
+    buildPattern(st.A, sw.A_pattern);
+    buildPattern(st.B, sw.Bo_pattern);
+    if (!finite(sw.A_pattern) || !finite(sw.Bo_pattern)) return false;
+    // Decoupled: free of R, S and Cu, and a zero column of B.
+    std::array<int, kNu> order{};
+    int n_coupled = 0;
+    std::array<bool, kNu> decoupled{};
+    for (int j = 0; j < kNu; ++j) {
+      decoupled[j] = sw.free_input[j] && sw.Bo_pattern.col_begin[j] == sw.Bo_pattern.col_begin[j + 1];
+      if (!decoupled[j]) order[n_coupled++] = j;
+    }
+    int next = n_coupled;
+    for (int j = 0; j < kNu; ++j) {
+      if (decoupled[j]) order[next++] = j;
+    }
+    if (!same || order != sw.order || n_coupled != sw.coupled) {
+      sw.order = order;
+      sw.coupled = n_coupled;
+      sw.block = roundUpBlock(n_coupled);
+      for (int i = 0; i < kNu; ++i) {
+        const int j = sw.order[i];
+        sw.position[j] = i < sw.block ? i : -1;
+        sw.S.row(i) = st.S.row(j);
+        for (int c = 0; c < kNu; ++c) sw.R(i, c) = st.R(j, sw.order[c]);
+      }
+      buildHessianTerms(sw);
+    }
+    permuteColumns(sw.Bo_pattern, sw.order, sw.block, sw.B_pattern);
+    for (int i = 0; i < sw.block; ++i) sw.B.col(i) = st.B.col(sw.order[i]);
+  }
+  sw.cached = true;
+  sw.cached_terminal = terminal;
+  return true;
+}
+
+// Sparse rows (the friction pyramid has 2 non-zeros a row), in ascending columns of (Cx Cu).
+void RiccatiIpmSolver::Workspace::buildRows(const OcpStage& st, StageWork& sw, bool terminal) {
+  sw.entry_begin.resize(sw.num_rows + 1);
+  sw.entries.clear();
   for (int i = 0; i < sw.num_rows; ++i) {
-    const int row = sw.first_row + i;
-    entry_begin[row] = static_cast<int>(entries.size());
-    d[row] = st.d[i];
-    d_hat[row] = st.d[i];
+    sw.entry_begin[i] = static_cast<int>(sw.entries.size());
     for (int c = 0; c < kNx; ++c) {
-      if (st.Cx(i, c) != 0.0) entries.push_back({c, st.Cx(i, c)});
+      if (st.Cx(i, c) != 0.0) sw.entries.push_back({c, st.Cx(i, c)});
     }
     if (terminal) continue;  // Cu_N is unused
     for (int c = 0; c < kNu; ++c) {
-      if (st.Cu(i, c) != 0.0) entries.push_back({kNx + c, st.Cu(i, c)});
+      if (st.Cu(i, c) != 0.0) sw.entries.push_back({kNx + c, st.Cu(i, c)});
     }
   }
-  buildPattern(st.Q, sw.Q_pattern);
-  if (terminal) return;
-  int n_coupled = 0;
-  std::array<bool, kNu> decoupled{};
-  for (int j = 0; j < kNu; ++j) {
-    decoupled[j] = isDecoupled(st, j);
-    if (!decoupled[j]) sw.order[n_coupled++] = j;
-  }
-  int next = n_coupled;
-  for (int j = 0; j < kNu; ++j) {
-    if (decoupled[j]) sw.order[next++] = j;
-  }
-  sw.coupled = n_coupled;
-  sw.block = roundUpBlock(n_coupled);
-  for (int i = 0; i < kNu; ++i) {
-    const int j = sw.order[i];
-    sw.position[j] = i < sw.block ? i : -1;
-    sw.B.col(i) = st.B.col(j);
-    sw.S.row(i) = st.S.row(j);
-    for (int c = 0; c < kNu; ++c) sw.R(i, c) = st.R(j, sw.order[c]);
-  }
-  buildPattern(st.A, sw.A_pattern);
-  buildPattern(sw.B.leftCols(sw.block), sw.B_pattern);
-  buildPattern(st.B, sw.Bo_pattern);
-  buildPattern(st.R, sw.R_pattern);
-  buildPattern(st.S, sw.S_pattern);
+  sw.entry_begin[sw.num_rows] = static_cast<int>(sw.entries.size());
 }
 
-double RiccatiIpmSolver::Workspace::rowValue(int row, const OcpVecX& xk, const OcpVecU& uk) const {
-  double v = 0.0;
-  for (int e = entry_begin[row]; e < entry_begin[row + 1]; ++e) {
-    const RowEntry& en = entries[e];
-    v += en.val * (en.col < kNx ? xk[en.col] : uk[en.col - kNx]);
-  }
-  return v;
-}
-
-// (gx, gu) += sign * C_k^T y_k.
-void RiccatiIpmSolver::Workspace::scatterRows(int k, const VecX& y, double sign, OcpVecX& gx,
-                                               OcpVecU& gu) const {
-  const StageWork& sw = stage[k];
-  for (int row = sw.first_row; row < sw.first_row + sw.num_rows; ++row) {
-    const double yi = sign * y[row];
-    for (int e = entry_begin[row]; e < entry_begin[row + 1]; ++e) {
-      const RowEntry& en = entries[e];
-      if (en.col < kNx) {
-        gx[en.col] += en.val * yi;
-      } else {
-        gu[en.col - kNx] += en.val * yi;
-      }
-    }
-  }
-}
-
-// Qt, St, Rt += C^T W C in block order, one sparse rank-one term per row.
-void RiccatiIpmSolver::Workspace::addRowHessian(int k) {
-  StageWork& sw = stage[k];
-  for (int row = sw.first_row; row < sw.first_row + sw.num_rows; ++row) {
-    const int begin = entry_begin[row];
-    const int end = entry_begin[row + 1];
-    for (int a = begin; a < end; ++a) {
-      const double wa = w[row] * entries[a].val;
-      const int ca = entries[a].col;
-      for (int b = begin; b < end; ++b) {
-        const int cb = entries[b].col;
-        const double v = wa * entries[b].val;
+// C^T W C = sum over rows of w_i c_i c_i^T: one term per pair of non-zeros of a row, split by the stage
+// matrix it lands in (the x-u pairs only once, in St). Input indices in block order.
+void RiccatiIpmSolver::Workspace::buildHessianTerms(StageWork& sw) {
+  sw.q_terms.clear();
+  sw.s_terms.clear();
+  sw.r_terms.clear();
+  for (int i = 0; i < sw.num_rows; ++i) {
+    for (int a = sw.entry_begin[i]; a < sw.entry_begin[i + 1]; ++a) {
+      const int ca = sw.entries[a].col;
+      for (int b = sw.entry_begin[i]; b < sw.entry_begin[i + 1]; ++b) {
+        const int cb = sw.entries[b].col;
+        const double coeff = sw.entries[a].val * sw.entries[b].val;
         if (ca < kNx && cb < kNx) {
-          sw.Qt(ca, cb) += v;
+          sw.q_terms.push_back({i, ca + kNx * cb, coeff});
         } else if (ca >= kNx && cb >= kNx) {
-          sw.Rt(sw.position[ca - kNx], sw.position[cb - kNx]) += v;
+          sw.r_terms.push_back({i, sw.position[ca - kNx] + kNu * sw.position[cb - kNx], coeff});
         } else if (ca >= kNx) {
-          sw.St(sw.position[ca - kNx], cb) += v;
+          sw.s_terms.push_back({i, sw.position[ca - kNx] + kNu * cb, coeff});
         }
       }
     }
   }
+}
+
+// g += sign * C_k^T y_k, g = (gradient in x_k; in u_k): stacked, so that no entry needs a branch. Raw
+// restrict pointers: through Eigen's and std::vector's operator[] every store to g made GCC reload the
+// entries' and y's data pointers.
+void RiccatiIpmSolver::Workspace::scatterRows(int k, const VecX& y, double sign, StageVec& g) const {
+  const StageWork& sw = stage[k];
+  const int* __restrict begin = sw.entry_begin.data();
+  const RowEntry* __restrict en = sw.entries.data();
+  const double* __restrict yk = y.data() + sw.first_row;
+  double* __restrict gp = g.data();
+  for (int i = 0; i < sw.num_rows; ++i) {
+    const double yi = sign * yk[i];
+    for (int e = begin[i]; e < begin[i + 1]; ++e) gp[en[e].col] += en[e].val * yi;
+  }
+}
+
+// Qt, St, Rt += C^T W C in block order.
+void RiccatiIpmSolver::Workspace::addRowHessian(int k) {
+  StageWork& sw = stage[k];
+  const double* wk = w.data() + sw.first_row;
+  for (const HessianTerm& h : sw.q_terms) sw.Qt.data()[h.index] += wk[h.row] * h.coeff;
+  for (const HessianTerm& h : sw.s_terms) sw.St.data()[h.index] += wk[h.row] * h.coeff;
+  for (const HessianTerm& h : sw.r_terms) sw.Rt.data()[h.index] += wk[h.row] * h.coeff;
 }
 
 // Slacks at the constraint value where that is comfortably positive, else at sqrt(mu0); multipliers
@@ -451,9 +559,12 @@ void RiccatiIpmSolver::Workspace::addRowHessian(int k) {
 void RiccatiIpmSolver::Workspace::initRows(double mu0) {
   const double s_min = std::sqrt(mu0);
   for (int k = 0; k <= N; ++k) {
-    const OcpVecU uk = k < N ? u[k] : OcpVecU::Zero();
-    for (int row = stage[k].first_row; row < stage[k].first_row + stage[k].num_rows; ++row) {
-      const double g = rowValue(row, x[k], uk) - d[row];
+    const StageWork& sw = stage[k];
+    if (sw.num_rows == 0) continue;
+    const StageVec z = stacked(x[k], k < N ? u[k] : OcpVecU::Zero());
+    for (int i = 0; i < sw.num_rows; ++i) {
+      const int row = sw.first_row + i;
+      const double g = rowValue(sw, i, z) - d[row];
       s[row] = std::max(g, s_min);
       lam[row] = mu0 / s[row];
     }
@@ -503,21 +614,25 @@ IterateResiduals RiccatiIpmSolver::Workspace::residuals(const OcpQp& problem) {
   for (int k = 0; k <= N; ++k) {
     const OcpStage& st = problem.stages[k];
     const StageWork& sw = stage[k];
-    const OcpVecU uk = k < N ? u[k] : OcpVecU::Zero();
-    for (int row = sw.first_row; row < sw.first_row + sw.num_rows; ++row) {
-      rd[row] = rowValue(row, x[k], uk) - d[row] - s[row];
-      res.inequality = std::max(res.inequality, std::abs(rd[row]));
-      phi += d_hat[row] * lam[row];
+    if (sw.num_rows > 0) {
+      const StageVec z = stacked(x[k], k < N ? u[k] : OcpVecU::Zero());
+      for (int i = 0; i < sw.num_rows; ++i) {
+        const int row = sw.first_row + i;
+        rd[row] = rowValue(sw, i, z) - d[row] - s[row];
+        res.inequality = std::max(res.inequality, std::abs(rd[row]));
+        phi += d_hat[row] * lam[row];
+      }
     }
-    OcpVecX gx = OcpVecX::Zero();
-    OcpVecU gu = OcpVecU::Zero();
-    scatterRows(k, lam, -1.0, gx, gu);
+    StageVec g = StageVec::Zero();
+    scatterRows(k, lam, -1.0, g);
+    auto gx = g.head<kNx>();
+    auto gu = g.tail<kNu>();
     if (k > 0) gx -= pi[k - 1];
     if (k < N) {
-      addTransposeTimes(sw.A_pattern, pi[k], gx);
+      gx.noalias() += st.A.transpose().lazyProduct(pi[k]);  // dense: see BlockRiccati::backward
       addTransposeTimes(sw.Bo_pattern, pi[k], gu);
       rb[k] = st.b - x[k + 1];
-      addTimes(sw.A_pattern, x[k], rb[k]);
+      rb[k].noalias() += st.A.lazyProduct(x[k]);
       addTimes(sw.Bo_pattern, u[k], rb[k]);
       res.equality = std::max(res.equality, rb[k].cwiseAbs().maxCoeff());
       phi += st.b.dot(pi[k]);
@@ -592,42 +707,60 @@ struct BlockRiccati {
     }
     sw.Yt.template leftCols<NA>() = Yt;
     if (!need_p) return true;
-    // P = Q~ + (PA)^T A - Y^T Y, each column summed in one register-held accumulator.
-    for (int j = 0; j < kNx; ++j) {
-      double acc[kNx];
-#pragma GCC unroll 12
-      for (int r = 0; r < kNx; ++r) acc[r] = sw.Qt(r, j);
-      addColumns<kNx>(PAt.data(), sw.A_pattern, j, acc);
-      for (int i = 0; i < NA; ++i) {
-        const double* __restrict y = Yt.data() + kNx * i;
-        const double v = Yt(j, i);
-#pragma GCC unroll 12
-        for (int r = 0; r < kNx; ++r) acc[r] -= y[r] * v;
-      }
-      // P is symmetric: keep the lower triangle (rows >= j) and mirror it, so that rounding does not
-      // accumulate an asymmetric part along the recursion.
-      for (int r = j; r < kNx; ++r) sw.P(r, j) = sw.P(j, r) = acc[r];
-    }
+    updateP<0>(PAt, Yt, sw);
     return finite(sw.P);
   }
 
+  // P = Q~ + (PA)^T A - Y^T Y for columns R0 and R0 + 1, then the next pair. P is symmetric: only its lower
+  // triangle is computed (rows from R0, a whole number of SSE2 pairs, the compile-time bound letting GCC
+  // unroll) and mirrored, so that rounding does not accumulate an asymmetric part along the recursion. Each
+  // column is summed in one register-held accumulator.
+  template <int R0>
+  static void updateP(const OcpMatXX& PAt, const MatXA& Yt, StageWork& sw) {
+    constexpr int kRows = kNx - R0;
+    for (int j = R0; j < R0 + 2; ++j) {
+      double acc[kRows];
+#pragma GCC unroll 12
+      for (int r = 0; r < kRows; ++r) acc[r] = sw.Qt(R0 + r, j);
+      const SparsePattern& A = sw.A_pattern;
+      for (int e = A.col_begin[j]; e < A.col_begin[j + 1]; ++e) {
+        const double* __restrict x = PAt.data() + kNx * A.row[e] + R0;
+        const double v = A.val[e];
+#pragma GCC unroll 12
+        for (int r = 0; r < kRows; ++r) acc[r] += x[r] * v;
+      }
+      for (int i = 0; i < NA; ++i) {
+        const double* __restrict y = Yt.data() + kNx * i + R0;
+        const double v = Yt(j, i);
+#pragma GCC unroll 12
+        for (int r = 0; r < kRows; ++r) acc[r] -= y[r] * v;
+      }
+      for (int r = j - R0; r < kRows; ++r) sw.P(R0 + r, j) = sw.P(j, R0 + r) = acc[r];
+    }
+    if constexpr (R0 + 2 < kNx) updateP<R0 + 2>(PAt, Yt, sw);
+  }
+
   // Linear terms: v = P_{k+1} r_b + p_{k+1}, h = r~_u + B^T v, l = L^{-1} h, p_k = r~_x + A^T v - Y^T l.
-  static void backward(const StageWork& next, const OcpVecX& rb, StageWork& sw, bool need_p) {
+  // The products with A and B are dense here: per non-zero the sparse form costs a scalar multiply-add and
+  // two index loads, so at the SRB's density (A ~40 % non-zero, B's block ~30 %) the vectorised dense
+  // product is half the instructions.
+  static void backward(const StageWork& next, const OcpMatXX& A, const OcpVecX& rb, StageWork& sw,
+                       bool need_p) {
     OcpVecX v = next.p;
-    v += next.P.lazyProduct(rb);
+    v.noalias() += next.P.lazyProduct(rb);
     VecA l = sw.rub.template head<NA>();
-    addTransposeTimes(sw.B_pattern, v, l);
+    l.noalias() += sw.B.template leftCols<NA>().transpose().lazyProduct(v);
     sw.L.template topLeftCorner<NA, NA>().template triangularView<Eigen::Lower>().solveInPlace(l);
     sw.l.template head<NA>() = l;
     if (!need_p) return;
-    sw.p = sw.rxt;
-    addTransposeTimes(sw.A_pattern, v, sw.p);
-    sw.p -= sw.Yt.template leftCols<NA>().lazyProduct(l);
+    sw.p = sw.rt.template head<kNx>();
+    sw.p.noalias() += A.transpose().lazyProduct(v);
+    sw.p.noalias() -= sw.Yt.template leftCols<NA>().lazyProduct(l);
   }
 
   // du = -L^{-T} (Y dx + l), dx_{k+1} = A dx + B du + r_b, and (with_pi) dpi_k = P_{k+1} dx_{k+1} + p_{k+1}.
-  static void forward(const StageWork& sw, const StageWork& next, const OcpVecX& dxk, const OcpVecX& rb,
-                      bool with_pi, OcpVecU& du_block, OcpVecX& dx_next, OcpVecX& dpi) {
+  static void forward(const StageWork& sw, const StageWork& next, const OcpMatXX& A, const OcpVecX& dxk,
+                      const OcpVecX& rb, bool with_pi, OcpVecU& du_block, OcpVecX& dx_next, OcpVecX& dpi) {
     VecA dua = sw.l.template head<NA>();
     dua += sw.Yt.template leftCols<NA>().transpose().lazyProduct(dxk);
     const auto L = sw.L.template topLeftCorner<NA, NA>();
@@ -635,11 +768,11 @@ struct BlockRiccati {
     dua = -dua;
     du_block.template head<NA>() = dua;
     dx_next = rb;
-    addTimes(sw.A_pattern, dxk, dx_next);
-    addTimes(sw.B_pattern, dua, dx_next);
+    dx_next.noalias() += A.lazyProduct(dxk);
+    dx_next.noalias() += sw.B.template leftCols<NA>().lazyProduct(dua);
     if (!with_pi) return;
     dpi = next.p;
-    dpi += next.P.lazyProduct(dx_next);
+    dpi.noalias() += next.P.lazyProduct(dx_next);
   }
 };
 
@@ -676,9 +809,9 @@ void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, bool with
   for (int row = 0; row < M; ++row) t[row] = rc[row] / s[row] + w[row] * rd[row];
   for (int k = 0; k <= N; ++k) {
     StageWork& sw = stage[k];
-    sw.rxt = k > 0 ? rx[k] : OcpVecX::Zero();
-    sw.rut = k < N ? ru[k] : OcpVecU::Zero();
-    scatterRows(k, t, 1.0, sw.rxt, sw.rut);
+    sw.rt.head<kNx>() = k > 0 ? rx[k] : OcpVecX::Zero();
+    sw.rt.tail<kNu>() = k < N ? ru[k] : OcpVecU::Zero();
+    scatterRows(k, t, 1.0, sw.rt);
   }
   lqSolve(problem, rb, with_pi, dx, du, dpi);
   rowDirection();
@@ -687,7 +820,7 @@ void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, bool with
   // of the stationarity residual (~1e-9). The correction (dz', dpi') solves the same LQ problem for the
   // stationarity and dynamics residuals of the step; its rows follow as ds' = C dz', dlambda' = -W ds',
   // with a rounding error of eps W |dz'|, far smaller.
-  for (int i = 0; i < refinements; ++i) {
+  for (int pass = 0; pass < refinements; ++pass) {
     newtonResidual();
     lqSolve(problem, eb, true, cdx, cdu, cdpi);
     for (int k = 0; k < N; ++k) {
@@ -696,9 +829,12 @@ void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, bool with
       dpi[k] += cdpi[k];
     }
     for (int k = 0; k <= N; ++k) {
-      const OcpVecU duk = k < N ? cdu[k] : OcpVecU::Zero();
-      for (int row = stage[k].first_row; row < stage[k].first_row + stage[k].num_rows; ++row) {
-        const double dsi = rowValue(row, cdx[k], duk);
+      const StageWork& sw = stage[k];
+      if (sw.num_rows == 0) continue;
+      const StageVec z = stacked(cdx[k], k < N ? cdu[k] : OcpVecU::Zero());
+      for (int i = 0; i < sw.num_rows; ++i) {
+        const int row = sw.first_row + i;
+        const double dsi = rowValue(sw, i, z);
         ds[row] += dsi;
         dlam[row] -= w[row] * dsi;
       }
@@ -706,18 +842,18 @@ void RiccatiIpmSolver::Workspace::solveDirection(const OcpQp& problem, bool with
   }
 }
 
-// Solves the LQ problem with stage Hessians (Qt, St, Rt), linear terms (rxt, rut) and dynamics residual
+// Solves the LQ problem with stage Hessians (Qt, St, Rt), linear terms rt and dynamics residual
 // rbv: backward pass for the linear terms of the cost-to-go, then the forward rollout.
 void RiccatiIpmSolver::Workspace::lqSolve(const OcpQp& problem, const std::vector<OcpVecX>& rbv,
                                           bool with_pi, std::vector<OcpVecX>& dxv, std::vector<OcpVecU>& duv,
                                           std::vector<OcpVecX>& dpiv) {
-  stage[N].p = stage[N].rxt;
+  stage[N].p = stage[N].rt.head<kNx>();
   for (int k = N - 1; k >= 0; --k) {
     StageWork& sw = stage[k];
-    for (int i = 0; i < kNu; ++i) sw.rub[i] = sw.rut[sw.order[i]];
+    for (int i = 0; i < kNu; ++i) sw.rub[i] = sw.rt[kNx + sw.order[i]];
     const bool need_p = k > 0;
     withBlock(sw.block, [&](auto na) {
-      BlockRiccati<decltype(na)::value>::backward(stage[k + 1], rbv[k], sw, need_p);
+      BlockRiccati<decltype(na)::value>::backward(stage[k + 1], problem.stages[k].A, rbv[k], sw, need_p);
     });
   }
   dxv[0].setZero();
@@ -727,38 +863,41 @@ void RiccatiIpmSolver::Workspace::lqSolve(const OcpQp& problem, const std::vecto
     const StageWork& next = stage[k + 1];
     withBlock(sw.block, [&](auto na) {
       constexpr int kBlock = decltype(na)::value;
-      BlockRiccati<kBlock>::forward(sw, next, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1], dpiv[k]);
+      BlockRiccati<kBlock>::forward(sw, next, problem.stages[k].A, dxv[k], rbv[k], with_pi, du_block, dxv[k + 1],
+                                    dpiv[k]);
     });
     for (int i = 0; i < sw.block; ++i) duv[k][sw.order[i]] = du_block[i];
     // Decoupled inputs: R_jj du_j = -r_u,j (no constraint, dynamics or cross term reaches them).
     for (int i = sw.block; i < kNu; ++i) {
       const int j = sw.order[i];
-      duv[k][j] = -sw.rut[j] / problem.stages[k].R(j, j);
+      duv[k][j] = -sw.rt[kNx + j] / problem.stages[k].R(j, j);
     }
   }
 }
 
 // Stationarity and dynamics residuals of the Newton system at the direction (dx, du, dpi, dlambda), into
-// (rxt, rut) and eb: r_x + Q dx + S^T du + A^T dpi_k - dpi_{k-1} - Cx^T dlambda, and likewise for u and the
+// rt and eb: r_x + Q dx + S^T du + A^T dpi_k - dpi_{k-1} - Cx^T dlambda, and likewise for u and the
 // dynamics. The row equations hold by construction of ds and dlambda.
 void RiccatiIpmSolver::Workspace::newtonResidual() {
   for (int k = 0; k <= N; ++k) {
     StageWork& sw = stage[k];
-    sw.rxt = k > 0 ? rx[k] : OcpVecX::Zero();
-    sw.rut = k < N ? ru[k] : OcpVecU::Zero();
-    scatterRows(k, dlam, -1.0, sw.rxt, sw.rut);
+    sw.rt.head<kNx>() = k > 0 ? rx[k] : OcpVecX::Zero();
+    sw.rt.tail<kNu>() = k < N ? ru[k] : OcpVecU::Zero();
+    scatterRows(k, dlam, -1.0, sw.rt);
+    auto rxt = sw.rt.head<kNx>();
+    auto rut = sw.rt.tail<kNu>();
     if (k > 0) {
-      addTimes(sw.Q_pattern, dx[k], sw.rxt);
-      sw.rxt -= dpi[k - 1];
+      addTimes(sw.Q_pattern, dx[k], rxt);
+      rxt -= dpi[k - 1];
     }
     if (k == N) break;
     if (k > 0) {
-      addTransposeTimes(sw.A_pattern, dpi[k], sw.rxt);
-      addTransposeTimes(sw.S_pattern, du[k], sw.rxt);
+      addTransposeTimes(sw.A_pattern, dpi[k], rxt);
+      addTransposeTimes(sw.S_pattern, du[k], rxt);
     }
-    addTimes(sw.R_pattern, du[k], sw.rut);
-    addTimes(sw.S_pattern, dx[k], sw.rut);
-    addTransposeTimes(sw.Bo_pattern, dpi[k], sw.rut);
+    addTimes(sw.R_pattern, du[k], rut);
+    addTimes(sw.S_pattern, dx[k], rut);
+    addTransposeTimes(sw.Bo_pattern, dpi[k], rut);
     eb[k] = rb[k] - dx[k + 1];
     addTimes(sw.A_pattern, dx[k], eb[k]);
     addTimes(sw.Bo_pattern, du[k], eb[k]);
@@ -768,9 +907,12 @@ void RiccatiIpmSolver::Workspace::newtonResidual() {
 // ds = C dz + rd, dlambda = -(rc + lambda ds) / s.
 void RiccatiIpmSolver::Workspace::rowDirection() {
   for (int k = 0; k <= N; ++k) {
-    const OcpVecU duk = k < N ? du[k] : OcpVecU::Zero();
-    for (int row = stage[k].first_row; row < stage[k].first_row + stage[k].num_rows; ++row) {
-      ds[row] = rowValue(row, dx[k], duk) + rd[row];
+    const StageWork& sw = stage[k];
+    if (sw.num_rows == 0) continue;
+    const StageVec z = stacked(dx[k], k < N ? du[k] : OcpVecU::Zero());
+    for (int i = 0; i < sw.num_rows; ++i) {
+      const int row = sw.first_row + i;
+      ds[row] = rowValue(sw, i, z) + rd[row];
       dlam[row] = -(rc[row] + lam[row] * ds[row]) / s[row];
     }
   }
@@ -870,12 +1012,11 @@ QpStatus RiccatiIpmSolver::solve(const OcpQp& problem, OcpSolution& solution) {
   // A copied solver shares the workspace pointer: give each copy its own on first use.
   if (!work_ || work_.use_count() != 1) work_ = std::make_shared<Workspace>();
   Workspace& w = *work_;
-  if (!validSettings(settings_) || !validProblem(problem)) {
+  if (!validSettings(settings_) || !w.setup(problem)) {
     solution = OcpSolution{};
     solution.status = QpStatus::kInvalidProblem;
     return solution.status;
   }
-  w.setup(problem);
   w.start(problem, solution, settings_);
   QpStatus status = QpStatus::kMaxIterations;
   IterateResiduals res;
