@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -52,10 +51,22 @@ RobotText readRobot(const std::string& path) {
     throw std::runtime_error("terrain: unexpected layout of '" + path + "' (needs <mujoco> and <keyframe>)");
   RobotText robot;
   robot.body = text.substr(open + 1, keyframe - open - 1);
-  const std::regex key("<key name=\"([^\"]+)\" qpos=\"([^\"]+)\"");
+  // Each keyframe is written as <key name="..." qpos="..."/> (tools/gen_go1_mjcf.py).
   const std::string keys = text.substr(keyframe, end - keyframe);
-  for (auto it = std::sregex_iterator(keys.begin(), keys.end(), key); it != std::sregex_iterator(); ++it)
-    robot.keys.emplace_back((*it)[1], (*it)[2]);
+  auto attribute = [&](size_t from, const std::string& name, size_t& after) {
+    const size_t begin = keys.find(name + "=\"", from);
+    if (begin == std::string::npos) return std::string();
+    const size_t value = begin + name.size() + 2, close = keys.find('"', value);
+    after = close;
+    return keys.substr(value, close - value);
+  };
+  for (size_t at = keys.find("<key "); at != std::string::npos; at = keys.find("<key ", at + 1)) {
+    size_t after = at;
+    const std::string name = attribute(at, "name", after);
+    const std::string qpos = attribute(after, "qpos", after);
+    if (name.empty() || qpos.empty()) throw std::runtime_error("terrain: a keyframe of '" + path + "' has no name or qpos");
+    robot.keys.emplace_back(name, qpos);
+  }
   return robot;
 }
 
