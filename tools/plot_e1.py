@@ -16,26 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-CONTROLLERS = ["cmpc-fixed", "cmpc-fast", "nmpc"]
-COLORS = {"cmpc-fixed": "tab:red", "cmpc-fast": "tab:orange", "nmpc": "tab:blue"}
-
-
-def read_walk(log_path):
-    """Columns of the walking phase, with time since walking started."""
-    t, roll, pitch, wx, wy = [], [], [], [], []
-    t0 = None
-    with open(log_path) as f:
-        for row in csv.DictReader(f):
-            if t0 is None and row["mode"] != "walk":
-                continue
-            time = float(row["t"])
-            t0 = time if t0 is None else t0
-            t.append(time - t0)
-            roll.append(float(row["roll"]))
-            pitch.append(float(row["pitch"]))
-            wx.append(float(row["wx_body"]))
-            wy.append(float(row["wy_body"]))
-    return t, roll, pitch, wx, wy
+from experiment_log import COLORS, CONTROLLERS, walk_columns  # noqa: E402
 
 
 def plot_traces(sweep_dir, figure_dir, swing):
@@ -44,7 +25,8 @@ def plot_traces(sweep_dir, figure_dir, swing):
         log = os.path.join(sweep_dir, f"controller={c},swing={swing}", "log.csv")
         if not os.path.exists(log):
             continue
-        t, roll, pitch, wx, wy = read_walk(log)
+        cols = walk_columns(log, ["roll", "pitch", "wx_body", "wy_body"])
+        t, roll, pitch, wx, wy = cols["t"], cols["roll"], cols["pitch"], cols["wx_body"], cols["wy_body"]
         every = 4  # 125 Hz is plenty for the figure and keeps the PNG small
         for ax, y in zip(axes.flat, [wx, wy, roll, pitch]):
             ax.plot(t[::every], y[::every], color=COLORS[c], lw=0.6, label=c)

@@ -17,23 +17,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from experiment_log import walk_columns  # noqa: E402
+
 PROFILES = ["default-like", "quiet"]
 COLORS = {"default-like": "tab:red", "quiet": "tab:blue"}
-
-
-def walk_columns(log_path, names):
-    out = {n: [] for n in ["t"] + names}
-    t0 = None
-    with open(log_path) as f:
-        for row in csv.DictReader(f):
-            if t0 is None and row["mode"] != "walk":
-                continue
-            time = float(row["t"])
-            t0 = time if t0 is None else t0
-            out["t"].append(time - t0)
-            for n in names:
-                out[n].append(float(row[n]))
-    return out
 
 
 def main():

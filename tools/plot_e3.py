@@ -17,28 +17,17 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-CONTROLLERS = ["cmpc-fixed", "cmpc-fast", "nmpc"]
-COLORS = {"cmpc-fixed": "tab:red", "cmpc-fast": "tab:orange", "nmpc": "tab:blue"}
-
+from experiment_log import COLORS, CONTROLLERS, walk_columns  # noqa: E402
 
 def yaw_rates(log_path):
     """Time since walking, commanded and achieved (world z) yaw rate, at 500 Hz."""
-    t, cmd, rate = [], [], []
-    t0 = None
-    with open(log_path) as f:
-        for row in csv.DictReader(f):
-            if t0 is None and row["mode"] != "walk":
-                continue
-            time = float(row["t"])
-            t0 = time if t0 is None else t0
-            # World yaw rate from body rates and attitude: wz_world = R[2,:] . w_body.
-            roll, pitch = float(row["roll"]), float(row["pitch"])
-            wx, wy, wz = float(row["wx_body"]), float(row["wy_body"]), float(row["wz_body"])
-            r2 = (-math.sin(pitch), math.cos(pitch) * math.sin(roll), math.cos(pitch) * math.cos(roll))
-            t.append(time - t0)
-            cmd.append(float(row["cmd_yaw_rate"]))
-            rate.append(r2[0] * wx + r2[1] * wy + r2[2] * wz)
-    return t, cmd, rate
+    c = walk_columns(log_path, ["roll", "pitch", "wx_body", "wy_body", "wz_body", "cmd_yaw_rate"])
+    rate = []
+    for roll, pitch, wx, wy, wz in zip(c["roll"], c["pitch"], c["wx_body"], c["wy_body"], c["wz_body"]):
+        # World yaw rate from body rates and attitude: wz_world = R[2,:] . w_body.
+        r2 = (-math.sin(pitch), math.cos(pitch) * math.sin(roll), math.cos(pitch) * math.cos(roll))
+        rate.append(r2[0] * wx + r2[1] * wy + r2[2] * wz)
+    return c["t"], c["cmd_yaw_rate"], rate
 
 
 def held_rate(t, rate, window=1.0):

@@ -15,8 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-CONTROLLERS = ["cmpc-fixed", "cmpc-fast", "nmpc"]
-COLORS = {"cmpc-fixed": "tab:red", "cmpc-fast": "tab:orange", "nmpc": "tab:blue"}
+from experiment_log import COLORS, CONTROLLERS  # noqa: E402
 
 
 def main():
