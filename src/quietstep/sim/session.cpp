@@ -177,7 +177,9 @@ double Session::steadyStart() const {
 
 void Session::tick(const planning::VelocityCommand& command) {
   sensors_ = robot_->read();
-  truth_at_sample_ = robot_->groundTruth();
+  // Nothing moves between the end of one tick's physics and the next read: the last tick's
+  // truth is the truth at this sample.
+  truth_at_sample_ = have_truth_ ? truth_ : robot_->groundTruth();
   const double t = sensors_.time;
   if (t >= timeline_.start_request) controller_->requestStart();
   if (options_.walk && t >= timeline_.walk_start) {
@@ -188,6 +190,7 @@ void Session::tick(const planning::VelocityCommand& command) {
   robot_->write(command_);
   robot_->step(config_.control_dt);
   truth_ = robot_->groundTruth();
+  have_truth_ = true;
 }
 
 std::string Session::fallReason() const {

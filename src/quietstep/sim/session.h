@@ -54,6 +54,7 @@ class Session {
   std::unique_ptr<control::LocomotionController> controller_;
   SensorData sensors_;
   robot::GroundTruth truth_at_sample_, truth_;
+  bool have_truth_ = false;  // truth_ holds the state after the last tick
   LowCommand command_;
 };
 
