@@ -64,6 +64,18 @@ TEST(HandlerLeash, PullsOnlyWhenTautAlongTheLeash) {
   EXPECT_NEAR(leashForce(l, 2.0, start, start + Vec3(2.1, 0, 0), Vec3(1.5, 0, 0)).norm(), 15.0, 1e-12);
   // Before walking starts there is no pull.
   EXPECT_TRUE(leashForce(l, -0.1, start, start + Vec3(5, 0, 0), Vec3::Zero()).isZero());
+  // Out-of-range settings are refused, naming the field.
+  HandlerLeash bad = l;
+  bad.stiffness = -1.0;
+  try {
+    validateHandlerLeash(bad);
+    ADD_FAILURE() << "accepted a negative stiffness";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("stiffness"), std::string::npos);
+  }
+  bad = l;
+  bad.rest_length = 0.0;
+  EXPECT_THROW(validateHandlerLeash(bad), std::invalid_argument);
 }
 
 TEST(Scenario, ReadsEveryPart) {
