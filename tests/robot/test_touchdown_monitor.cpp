@@ -2,6 +2,7 @@
 // falling 5 cm (shared/reference/simulation.md §2.3: v_n within ~1 % of free fall, m_eff the
 // sphere's mass) and the Go1 dropped onto its feet; resting feet give no new events.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <mujoco/mujoco.h>
 
 #include <cmath>
@@ -24,7 +25,7 @@ constexpr double kRadius = 0.03, kMass = 3.0, kDrop = 0.05;  // m, kg, m of free
 class DroppedSphere : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string path = ::testing::TempDir() + "/touchdown_sphere.xml";
+    const std::string path = ::testing::TempDir() + "/touchdown_sphere_" + std::to_string(::getpid()) + ".xml";  // ctest runs tests in parallel processes
     std::ofstream(path) << "<mujoco><option timestep=\"0.001\"/><worldbody>"
                            "<geom name=\"floor\" type=\"plane\" size=\"1 1 0.1\"/>"
                            "<body name=\"ball\" pos=\"0 0 " << kRadius + kDrop << "\"><freejoint/>"
@@ -100,7 +101,7 @@ TEST_F(DroppedSphere, TangentialSpeedOfASlidingDrop) {
 }
 
 TEST(TouchdownMonitor, RejectsABadGeom) {
-  const std::string path = ::testing::TempDir() + "/touchdown_empty.xml";
+  const std::string path = ::testing::TempDir() + "/touchdown_empty_" + std::to_string(::getpid()) + ".xml";
   std::ofstream(path) << "<mujoco><worldbody><geom type=\"plane\" size=\"1 1 0.1\"/></worldbody></mujoco>";
   char error[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));

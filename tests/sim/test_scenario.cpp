@@ -163,7 +163,7 @@ TEST(Terrain, EachTypeLoadsWithTheRobotAndItsKeyframes) {
     TerrainSpec spec;
     spec.type = type;
     spec.count = 7;
-    const std::string path = writeTerrainScene(spec, (dir / ("qs_terrain_" + type + ".xml")).string());
+    const std::string path = writeTerrainScene(spec, (dir / ("qs_terrain_" + type + "_" + std::to_string(::getpid()) + ".xml")).string());
     LoadedModel model(path);
     ASSERT_NE(model.m, nullptr) << type;
     const int free_boxes = type == "boxes" ? 7 : 0;
