@@ -18,6 +18,7 @@
 #include "quietstep/sim/scenario.h"
 #include "quietstep/sim/simulation_run.h"
 #include "quietstep/sim/sweep.h"
+#include "robot_commands.h"
 
 namespace {
 
@@ -150,6 +151,8 @@ int main(int argc, char** argv) {
   sweep->add_option("file", sweep_file, "Sweep YAML")->required();
   sweep->add_option("--jobs", jobs, "Runs in parallel")->capture_default_str();
 
+  const auto robot_commands = quietstep::apps::addRobotCommands(app);  // emulate-go1, robot
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -158,6 +161,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (int code = 0; quietstep::apps::runRobotCommands(*robot_commands, code)) return code;
     if (sweep->parsed()) return runSweepCommand(sweep_file, jobs);
     if (view->parsed()) {
       if (view_options.config_path.empty() && view_options.controller == "nmpc")

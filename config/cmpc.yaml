@@ -65,6 +65,16 @@ safety:
   max_wbc_failures: 5      # ticks holding the last command before damping
   damping_kd: 2.0
   max_rejected_samples: 10 # consecutive rejected sensor samples (20 ms) before damping
+  # Command guard (control/command_guard.h).
+  power_limit: 800.0       # W, sum |tau_est qd| (PowerProtect: trips after 6 net samples over it; SDK range 100-1000)
+  comm_timeout: 0.02       # s without a valid robot state (hardware) before damping
+  max_foot_height_spread: 0.25  # m between the highest and lowest planned-stance foot
+  # Start-up check: the stand-up waits for start_samples sane samples in a row while passive.
+  start_samples: 50        # 0.1 s
+  start_max_tilt: 0.35     # rad from level (upright or lying on its belly)
+  start_joint_margin: 0.1  # rad beyond the SDK joint limits
+  start_max_gyro: 0.5      # rad/s, the trunk must be still
+  start_accel_tolerance: 2.0  # m/s^2 between |IMU specific force| and g
 
 # The linear Kalman filter (estimation/linear_kalman_filter.h); noises after legged_control's Go1.
 kalman:

@@ -1,14 +1,29 @@
-# Stair profile (for the stair issue): the quiet profile with stiffer joint damping for
-# foothold accuracy — Kd 2 / 1 / 1 on hip / thigh / knee (the paper).
+# The stair profile: the quiet profile (config/quiet.yaml) with perception on. Depth frames
+# build the elevation map; footholds move to steppable ground (never on a stair edge), swing
+# feet clear the terrain between lift-off and touchdown, and the body's height and pitch follow
+# the ground under the feet. The guide-dog behaviour (behavior/stair_guide.h) slows down
+# before the first step, pauses with both front feet on it, climbs on "go", pauses on the top
+# landing before the down-ramp, and descends on "go". On the stairs the joint gains are the
+# paper's stair gains: Kd 2 / 1 / 1 on hip / thigh / knee (foothold accuracy matters more than
+# motor noise there); on flat ground the quiet gains (Kd 0.5).
 gait:
   type: trot
   swing_time: 0.286
   stance_time: 0.286
 swing:
-  apex_height: 0.08
+  apex_height: 0.11   # above the higher of lift-off, touchdown and the terrain between (8 cm stumbled on risers)
   lift_fraction: 0.35
+  step_up_delay: 0.15
 mpc:
   horizon: 24
   dt: 0.026
-stance_gains: {kp: [10, 10, 10], kd: [2, 1, 1]}
-swing_gains: {kp: [10, 10, 10], kd: [2, 1, 1]}
+  latency: 0.002
+stance_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
+swing_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
+terrain:
+  perception: true
+  stair_guide: true
+  search_radius: 0.10
+  guide: {approach_distance: 1.0, approach_speed: 0.35, climb_speed: 0.35, descend_speed: 0.35}
+  stair_stance_gains: {kp: [10, 10, 10], kd: [2, 1, 1]}
+  stair_swing_gains: {kp: [10, 10, 10], kd: [2, 1, 1]}

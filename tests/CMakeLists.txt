@@ -33,8 +33,15 @@ quietstep_folder_test(cli qs_sim)
 target_compile_definitions(test_cli PRIVATE QUIETSTEP_CLI="$<TARGET_FILE:quietstep>")
 add_dependencies(test_cli quietstep)
 # The Go1 back-end end to end: `quietstep robot` against `quietstep emulate-go1` over loopback UDP.
-quietstep_folder_test(hardware qs_sim)
-if(TARGET test_hardware)
-  target_compile_definitions(test_hardware PRIVATE QUIETSTEP_CLI="$<TARGET_FILE:quietstep>")
+# Two real-time processes (~20 s): RUN_SERIAL so no other test competes for the cores, and a hard
+# timeout (the test also kills both processes itself).
+file(GLOB hardware_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hardware/*.cpp)
+if(hardware_sources)
+  add_executable(test_hardware ${hardware_sources})
+  target_link_libraries(test_hardware PRIVATE qs_sim GTest::gtest GTest::gmock GTest::gtest_main quietstep_warnings)
+  target_include_directories(test_hardware PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_hardware PRIVATE QUIETSTEP_SOURCE_DIR="${QUIETSTEP_SOURCE_DIR}"
+                                                   QUIETSTEP_CLI="$<TARGET_FILE:quietstep>")
   add_dependencies(test_hardware quietstep)
+  gtest_discover_tests(test_hardware DISCOVERY_TIMEOUT 120 PROPERTIES LABELS hardware RUN_SERIAL TRUE TIMEOUT 120)
 endif()

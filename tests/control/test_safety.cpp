@@ -193,6 +193,8 @@ TEST_F(ControllerSafety, EStopDamps) {
   controller_->eStop();
   const LowCommand cmd = tickUntil(1.1);
   EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);
+  EXPECT_EQ(controller_->safety().fault(), SafetyFault::kEStop);  // logged as a trip, with its cause
+  EXPECT_EQ(controller_->safety().detail(), "operator e-stop");
   expectDamping(cmd, ControllerConfig{}.safety.damping_kd);
 }
 

@@ -37,7 +37,7 @@ bool BehaviorFsm::update(double t, const BehaviorInputs& in) {
       if (in.walk_requested && !in.stop_requested && t - mode_start_ >= config_.min_stand_time) enter(Mode::kWalk, t);
       break;
     case Mode::kWalk:
-      if (in.stop_requested) enter(Mode::kStand, t);
+      if (in.stop_requested && in.feet_settled) enter(Mode::kStand, t);
       break;
     case Mode::kDamping:
       break;

@@ -14,6 +14,7 @@ struct BehaviorInputs {
   bool stand_up_done = false;    // the stand-up trajectory has finished
   bool walk_requested = false;   // operator wants to walk
   bool stop_requested = false;   // operator wants to stand still
+  bool feet_settled = true;      // walking: every foot is down after a halt (walk -> stand waits for it)
   bool fault = false;            // the safety monitor tripped, or an e-stop
 };
 

@@ -85,4 +85,8 @@ Mat3 rotationZ(double yaw) {
   return Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
 }
 
+Mat3 rotationY(double pitch) {
+  return Eigen::AngleAxisd(pitch, Vec3::UnitY()).toRotationMatrix();
+}
+
 }  // namespace quietstep::so3

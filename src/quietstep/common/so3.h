@@ -24,5 +24,7 @@ void quatToWxyz(const Quat& q, double* wxyz);
 // Z-Y-X Euler angles (roll, pitch, yaw) of a body->world rotation, for logs and limits.
 Vec3 rollPitchYaw(const Mat3& R);
 Mat3 rotationZ(double yaw);
+// Rotation about the y axis (positive pitch: nose down in the body convention x forward, z up).
+Mat3 rotationY(double pitch);
 
 }  // namespace quietstep::so3

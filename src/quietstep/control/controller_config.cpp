@@ -62,6 +62,34 @@ void readWbic(ConfigReader r, WbicConfig& w) {
   r.rejectUnknownKeys();
 }
 
+void readTerrain(ConfigReader r, TerrainConfig& t) {
+  r.read("perception", t.perception);
+  r.read("stair_guide", t.stair_guide);
+  r.read("search_radius", t.search_radius, 0.01, 0.3);
+  {
+    ConfigReader g = r.child("guide");
+    g.read("approach_distance", t.guide.approach_distance, 0.2, 3.0);
+    g.read("approach_speed", t.guide.approach_speed, 0.05, 1.0);
+    g.read("climb_speed", t.guide.climb_speed, 0.05, 1.0);
+    g.read("descend_speed", t.guide.descend_speed, 0.05, 1.0);
+    g.read("min_rise", t.guide.min_rise, 0.01, 0.2);
+    g.read("min_drop", t.guide.min_drop, 0.01, 0.2);
+    g.read("top_stop_distance", t.guide.top_stop_distance, 0.05, 2.0);
+    g.read("level_tolerance", t.guide.level_tolerance, 0.005, 0.1);
+    g.rejectUnknownKeys();
+  }
+  {
+    ConfigReader g = r.child("stair_gait");
+    g.read("type", t.stair_gait.type, {"trot", "walk"});
+    g.read("swing_time", t.stair_gait.swing_time, 0.05, 1.0);
+    g.read("stance_time", t.stair_gait.stance_time, 0.05, 2.0);
+    g.rejectUnknownKeys();
+  }
+  readGains(r.child("stair_stance_gains"), t.stair_stance_gains);
+  readGains(r.child("stair_swing_gains"), t.stair_swing_gains);
+  r.rejectUnknownKeys();
+}
+
 void readRoot(ConfigReader& r, ControllerConfig& c) {
   r.read("control_dt", c.control_dt, 0.001, 0.01);
   r.read("body_height", c.body_height, 0.15, 0.40);
@@ -77,6 +105,7 @@ void readRoot(ConfigReader& r, ControllerConfig& c) {
     ConfigReader s = r.child("swing");
     s.read("apex_height", c.swing.apex_height, 0.01, 0.25);
     s.read("lift_fraction", c.swing.lift_fraction, 0.1, 0.9);
+    s.read("step_up_delay", c.swing.step_up_delay, 0.0, 0.5);
     s.rejectUnknownKeys();
   }
   {
@@ -98,6 +127,7 @@ void readRoot(ConfigReader& r, ControllerConfig& c) {
   readWbic(r.child("wbic"), c.wbic);
   readGains(r.child("stance_gains"), c.stance_gains);
   readGains(r.child("swing_gains"), c.swing_gains);
+  readTerrain(r.child("terrain"), c.terrain);
   {
     ConfigReader s = r.child("stand_up");
     s.read("duration", c.stand_up.duration, 0.2, 10.0);
@@ -114,6 +144,14 @@ void readRoot(ConfigReader& r, ControllerConfig& c) {
     s.read("max_wbc_failures", c.safety.max_wbc_failures, 0, 100);
     s.read("damping_kd", c.safety.damping_kd, 0.1, 20.0);
     s.read("max_rejected_samples", c.safety.max_rejected_samples, 0, 500);
+    s.read("power_limit", c.safety.power_limit, 10.0, 2000.0);
+    s.read("comm_timeout", c.safety.comm_timeout, 0.002, 1.0);
+    s.read("max_foot_height_spread", c.safety.max_foot_height_spread, 0.02, 1.0);
+    s.read("start_samples", c.safety.start_samples, 1, 5000);
+    s.read("start_max_tilt", c.safety.start_max_tilt, 0.02, 1.5);
+    s.read("start_joint_margin", c.safety.start_joint_margin, 0.0, 0.5);
+    s.read("start_max_gyro", c.safety.start_max_gyro, 0.01, 10.0);
+    s.read("start_accel_tolerance", c.safety.start_accel_tolerance, 0.1, 9.0);
     s.rejectUnknownKeys();
   }
   {
@@ -172,6 +210,10 @@ void validate(const ControllerConfig& c) {
     throw ConfigError("config: the MPC horizon (mpc.horizon * mpc.dt) must cover at least one swing (gait.swing_time)");
   if (c.stand_up.stand_pose[2] > -0.888 || c.stand_up.stand_pose[2] < -2.721)
     throw ConfigError("config: stand_up.stand_pose calf angle must be within the joint limits [-2.721, -0.888]");
+  if (c.swing.step_up_delay >= c.swing.lift_fraction)
+    throw ConfigError("config: swing.step_up_delay must be shorter than swing.lift_fraction");
+  if (c.terrain.stair_guide && !c.terrain.perception)
+    throw ConfigError("config: terrain.stair_guide needs terrain.perception (the guide reads the map)");
 }
 
 ControllerConfig loadControllerConfig(const std::string& yaml_path) { return fromNode(loadYamlFile(yaml_path)); }
@@ -190,7 +232,8 @@ std::string echo(const ControllerConfig& c) {
   s << "control_dt: " << c.control_dt << "\nbody_height: " << c.body_height << "\nmin_stand_time: " << c.min_stand_time
     << "\ngait: {type: " << c.gait.type << ", swing_time: " << c.gait.swing_time
     << ", stance_time: " << c.gait.stance_time << "}\nswing: {apex_height: " << c.swing.apex_height
-    << ", lift_fraction: " << c.swing.lift_fraction << "}\nfoothold: {capture_gain_scale: "
+    << ", lift_fraction: " << c.swing.lift_fraction << ", step_up_delay: " << c.swing.step_up_delay
+    << "}\nfoothold: {capture_gain_scale: "
     << c.foothold.capture_gain_scale << ", max_offset: " << c.foothold.max_offset
     << ", lateral_offset: " << c.foothold.lateral_offset << "}\ncontact_detection: {enabled: "
     << (c.contact_detection.enabled ? "true" : "false") << ", force_threshold: " << c.contact_detection.force_threshold
@@ -214,11 +257,27 @@ std::string echo(const ControllerConfig& c) {
   s << "stance_gains: {kp: " << c.stance_gains.kp.transpose().format(row)
     << ", kd: " << c.stance_gains.kd.transpose().format(row) << "}\nswing_gains: {kp: "
     << c.swing_gains.kp.transpose().format(row) << ", kd: " << c.swing_gains.kd.transpose().format(row) << "}\n";
+  const TerrainConfig& t = c.terrain;
+  s << "terrain: {perception: " << (t.perception ? "true" : "false")
+    << ", stair_guide: " << (t.stair_guide ? "true" : "false") << ", search_radius: " << t.search_radius
+    << ", guide: {approach_distance: " << t.guide.approach_distance << ", approach_speed: " << t.guide.approach_speed
+    << ", climb_speed: " << t.guide.climb_speed << ", descend_speed: " << t.guide.descend_speed
+    << ", min_rise: " << t.guide.min_rise << ", min_drop: " << t.guide.min_drop
+    << ", top_stop_distance: " << t.guide.top_stop_distance << ", level_tolerance: " << t.guide.level_tolerance
+    << "}, stair_gait: {type: " << t.stair_gait.type << ", swing_time: " << t.stair_gait.swing_time
+    << ", stance_time: " << t.stair_gait.stance_time << "}, stair_stance_gains: {kp: " << t.stair_stance_gains.kp.transpose().format(row)
+    << ", kd: " << t.stair_stance_gains.kd.transpose().format(row)
+    << "}, stair_swing_gains: {kp: " << t.stair_swing_gains.kp.transpose().format(row)
+    << ", kd: " << t.stair_swing_gains.kd.transpose().format(row) << "}}\n";
   s << "stand_up: {duration: " << c.stand_up.duration << ", kp: " << c.stand_up.kp << ", kd: " << c.stand_up.kd
     << ", stand_pose: " << c.stand_up.stand_pose.transpose().format(row) << "}\n";
   s << "safety: {max_roll: " << c.safety.max_roll << ", max_pitch: " << c.safety.max_pitch
     << ", min_height: " << c.safety.min_height << ", max_wbc_failures: " << c.safety.max_wbc_failures
     << ", damping_kd: " << c.safety.damping_kd << ", max_rejected_samples: " << c.safety.max_rejected_samples
+    << ", power_limit: " << c.safety.power_limit << ", comm_timeout: " << c.safety.comm_timeout
+    << ", max_foot_height_spread: " << c.safety.max_foot_height_spread << ", start_samples: " << c.safety.start_samples
+    << ", start_max_tilt: " << c.safety.start_max_tilt << ", start_joint_margin: " << c.safety.start_joint_margin
+    << ", start_max_gyro: " << c.safety.start_max_gyro << ", start_accel_tolerance: " << c.safety.start_accel_tolerance
     << "}\n";
   const estimation::KalmanFilterConfig& f = c.kalman;
   s << "kalman: {imu_process_noise_position: " << f.imu_process_noise_position

@@ -7,6 +7,7 @@
 
 #include "quietstep/behavior/velocity_command.h"
 #include "quietstep/common/types.h"
+#include "quietstep/behavior/stair_guide.h"
 #include "quietstep/estimation/linear_kalman_filter.h"
 #include "quietstep/estimation/sensor_check.h"
 
@@ -21,6 +22,7 @@ struct GaitConfig {
 struct SwingConfig {
   double apex_height = 0.08;   // m
   double lift_fraction = 0.35; // share of swing time rising (paper: 35 % up, 65 % down)
+  double step_up_delay = 0.0;  // share of swing time x, y wait on a step up (planning/swing_trajectory.h)
 };
 
 struct FootholdConfig {
@@ -75,6 +77,21 @@ struct JointGains {
   Vec3 kd = Vec3(1, 1, 1);
 };
 
+// Perception and stairs: the elevation map fed with depth frames (footholds on steppable ground,
+// swing clearance, body height and pitch following the terrain) and the guide-dog stair behaviour
+// (behavior/stair_guide.h) with the stair joint gains (the paper: Kd 2 / 1 / 1).
+struct TerrainConfig {
+  bool perception = false;      // fuse depth frames (LocomotionController::addDepthFrame) into a map
+  bool stair_guide = false;     // pause at the first step and at the top; needs perception
+  double search_radius = 0.10;  // m, foothold search around the nominal foothold
+  behavior::StairGuideConfig guide;
+  // The gait on the stairs and the ramp (climb and descend phases): a four-beat walk keeps three
+  // feet down, so the support polygon stays under the body while one foot steps up.
+  GaitConfig stair_gait{"walk", 0.25, 0.75};
+  JointGains stair_stance_gains{Vec3(10, 10, 10), Vec3(2, 1, 1)};
+  JointGains stair_swing_gains{Vec3(10, 10, 10), Vec3(2, 1, 1)};
+};
+
 struct StandUpConfig {
   double duration = 1.5;  // s
   double kp = 60.0;
@@ -89,6 +106,16 @@ struct SafetyConfig {
   int max_wbc_failures = 5; // consecutive ticks holding the last command before damping
   int max_rejected_samples = 10;  // consecutive rejected sensor samples (20 ms) before damping
   double damping_kd = 2.0;  // joint damping of the safe mode
+  // The command guard (control/command_guard.h).
+  double power_limit = 800.0;   // W, sum of |tau_est qd| over the joints (Unitree's PowerProtect range: 100..1000)
+  double comm_timeout = 0.02;   // s without a valid robot state (hardware loop) before damping
+  double max_foot_height_spread = 0.25;  // m between the highest and the lowest planned-stance foot
+  // Start-up check: the stand-up waits for this many consecutive sane samples while passive.
+  int start_samples = 50;             // 0.1 s at 500 Hz
+  double start_max_tilt = 0.35;       // rad from level: upright or lying on its belly, not on its side
+  double start_joint_margin = 0.1;    // rad allowed beyond the SDK joint limits (go1.md 1.4)
+  double start_max_gyro = 0.5;        // rad/s: the trunk must be still
+  double start_accel_tolerance = 2.0; // m/s^2 between |IMU specific force| and g: still, and a live IMU
 };
 
 struct ControllerConfig {
@@ -100,6 +127,7 @@ struct ControllerConfig {
   ContactDetectionConfig contact_detection;
   MpcConfig mpc;
   NmpcConfig nmpc;
+  TerrainConfig terrain;
   WbicConfig wbic;
   JointGains stance_gains;
   JointGains swing_gains;

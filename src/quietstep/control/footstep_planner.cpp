@@ -1,12 +1,27 @@
 #include "quietstep/control/footstep_planner.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace quietstep::control {
 
+namespace {
+// On terrain the touchdown is frozen for the last part of the swing: a landing re-chosen
+// among map cells at the last moment would make the foot jump sideways just before contact.
+constexpr double kFreezeSwingProgress = 0.6;
+// A swing foot stays this far below its hip (the Go1's leg folded; thigh + calf are 0.43 m), and at
+// least this far above the highest ground on its way.
+constexpr double kMinHipToFoot = 0.18;
+constexpr double kMinClearance = 0.03;
+}  // namespace
+
 FootstepPlanner::FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing,
-                                 planning::FootholdPlanner footholds, ContactDetection detection)
-    : gait_(std::move(gait)), swing_params_(swing), footholds_(std::move(footholds)), detection_(detection) {}
+                                 planning::FootholdPlanner footholds, ContactDetection detection, double foot_radius)
+    : gait_(std::move(gait)),
+      swing_params_(swing),
+      footholds_(std::move(footholds)),
+      detection_(detection),
+      foot_radius_(foot_radius) {}
 
 void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_world) {
   gait_start_ = t;
@@ -17,7 +32,23 @@ void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_wor
     stance_foot_world_[l] = feet_world[l];
     swings_[l].reset();
     early_contact_[l] = false;
+    held_[l] = false;
+    ground_height_[l] = planned_ground_[l] = feet_world[l].z() - foot_radius_;
   }
+  halting_ = false;
+}
+
+bool FootstepPlanner::halted() const {
+  return halting_ && std::all_of(held_.begin(), held_.end(), [](bool held) { return held; });
+}
+
+Vec3 FootstepPlanner::foothold(Leg leg, const planning::FootholdInput& in, double time_to_touchdown,
+                               double* ground) const {
+  const Vec3 flat = footholds_.plan(leg, in, time_to_touchdown);  // z: the flat ground's foot centre
+  const Vec3 landing = terrain_ ? terrain_->landing(leg, flat - Vec3(0.0, 0.0, foot_radius_))
+                                : Vec3(flat - Vec3(0.0, 0.0, foot_radius_));
+  if (ground) *ground = landing.z();
+  return landing + Vec3(0.0, 0.0, foot_radius_);
 }
 
 void FootstepPlanner::setGait(gait::GaitSchedule gait, double t, const std::array<Vec3, kNumLegs>& feet_world) {
@@ -41,7 +72,10 @@ planning::FootholdInput FootstepPlanner::footholdInput(const BodyMotion& body) c
 void FootstepPlanner::enterStance(Leg leg, double progress, const Vec3& foot_world) {
   const int l = legIndex(leg);
   LegTarget& target = targets_[l];
-  if (!target.stance) stance_foot_world_[l] = foot_world;  // touchdown: latch the foothold
+  if (!target.stance) {  // touchdown: latch the foothold and the ground under it
+    stance_foot_world_[l] = foot_world;
+    ground_height_[l] = planned_ground_[l];
+  }
   swings_[l].reset();
   target.stance = true;
   target.stance_progress = progress;
@@ -60,35 +94,57 @@ void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_wo
                              const BodyMotion& body) {
   const double tg = gaitTime(t);
   const planning::FootholdInput in = footholdInput(body);
+  body_pitch_ = body.pitch;
   for (Leg leg : kAllLegs) {
     const int l = legIndex(leg);
+    if (held_[l]) {  // halted: mid-stance for the estimator's contact trust
+      enterStance(leg, 0.5, feet_world[l]);
+      continue;
+    }
     if (gait_.inStance(leg, tg)) {
       early_contact_[l] = false;
       enterStance(leg, gait_.stanceProgress(leg, tg), feet_world[l]);
+      held_[l] = halting_;
       continue;
     }
     if (early_contact_[l] || touchedDownEarly(leg, tg, foot_force[l])) {
       early_contact_[l] = true;
       enterStance(leg, 0.0, feet_world[l]);
+      held_[l] = halting_;
       continue;
     }
-    LegTarget& target = targets_[l];
-    const double remaining = gait_.timeToTouchdown(leg, tg);
-    const Vec3 touchdown = footholds_.plan(leg, in, remaining);
-    if (!swings_[l]) {  // lift-off: start a swing from where the foot is
-      swings_[l].emplace(feet_world[l], touchdown, gait_.swingTime(), swing_params_);
-      liftoff_time_[l] = t - gait_.swingProgress(leg, tg) * gait_.swingTime();
-    }
-    swings_[l]->setTouchdown(touchdown);
-    const double since_liftoff = t - liftoff_time_[l];
-    target.stance = false;
-    target.stance_progress = 0.0;
-    target.swing_progress = gait_.swingProgress(leg, tg);
-    target.position_world = swings_[l]->position(since_liftoff);
-    target.velocity_world = swings_[l]->velocity(since_liftoff);
-    target.acceleration_world = swings_[l]->acceleration(since_liftoff);
-    target.touchdown_world = touchdown;
+    updateSwing(leg, t, tg, feet_world, in);
   }
+}
+
+void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array<Vec3, kNumLegs>& feet_world,
+                                  const planning::FootholdInput& in) {
+  const int l = legIndex(leg);
+  LegTarget& target = targets_[l];
+  const double progress = gait_.swingProgress(leg, tg);
+  const bool frozen = terrain_ != nullptr && swings_[l].has_value() && progress >= kFreezeSwingProgress;
+  const Vec3 touchdown =
+      frozen ? swings_[l]->touchdown() : foothold(leg, in, gait_.timeToTouchdown(leg, tg), &planned_ground_[l]);
+  if (!swings_[l]) {  // lift-off: start a swing from where the foot is
+    swings_[l].emplace(feet_world[l], touchdown, gait_.swingTime(), swing_params_);
+    liftoff_time_[l] = t - progress * gait_.swingTime();
+  }
+  swings_[l]->setTouchdown(touchdown);
+  if (terrain_ != nullptr && !frozen) {
+    const Vec3 down(0.0, 0.0, foot_radius_);
+    swings_[l]->setClearance(terrain_->highestGroundBetween(swings_[l]->liftoff() - down, touchdown - down) +
+                             foot_radius_);
+    const double hip_z = in.position_world.z() - footholds_.nominal(leg).x() * std::sin(body_pitch_);
+    swings_[l]->setCeiling(hip_z - kMinHipToFoot, kMinClearance);
+  }
+  const double since_liftoff = t - liftoff_time_[l];
+  target.stance = false;
+  target.stance_progress = 0.0;
+  target.swing_progress = progress;
+  target.position_world = swings_[l]->position(since_liftoff);
+  target.velocity_world = swings_[l]->velocity(since_liftoff);
+  target.acceleration_world = swings_[l]->acceleration(since_liftoff);
+  target.touchdown_world = touchdown;
 }
 
 gait::ContactFlags FootstepPlanner::stance() const {
@@ -101,11 +157,14 @@ void FootstepPlanner::predictHorizon(double t, int horizon, double dt, const Bod
                                      gait::ContactTable& contacts,
                                      std::vector<std::array<Vec3, kNumLegs>>& feet) const {
   const double tg = gaitTime(t);
+  if (halting_) return predictHalting(tg, horizon, dt, contacts, feet);
   contacts = gait_.contactTable(tg, horizon, dt);
   feet.assign(horizon, {});
   const planning::FootholdInput in = footholdInput(body);
   for (Leg leg : kAllLegs) {
     const int l = legIndex(leg);
+    double cached_start = -1e300;  // consecutive steps of one future stance share its foothold
+    Vec3 cached_foothold = Vec3::Zero();
     // A leg that touched down early stays on its foot until its scheduled stance.
     const double early_until = early_contact_[l] ? tg + gait_.timeToTouchdown(leg, tg) : tg;
     for (int k = 0; k < horizon; ++k) {
@@ -121,8 +180,29 @@ void FootstepPlanner::predictHorizon(double t, int horizon, double dt, const Bod
       if (!contacts[k][l] || (targets_[l].stance && same_stance)) {
         feet[k][l] = targets_[l].stance ? stance_foot_world_[l] : targets_[l].touchdown_world;
       } else {
-        feet[k][l] = footholds_.plan(leg, in, std::max(0.0, stance_start - tg));
+        if (stance_start != cached_start) {
+          cached_start = stance_start;
+          cached_foothold = foothold(leg, in, std::max(0.0, stance_start - tg));
+        }
+        feet[k][l] = cached_foothold;
       }
+    }
+  }
+}
+
+// Halting: feet that are down stay down for the whole horizon; a swinging foot lands on its
+// planned touchdown and stays there.
+void FootstepPlanner::predictHalting(double tg, int horizon, double dt, gait::ContactTable& contacts,
+                                     std::vector<std::array<Vec3, kNumLegs>>& feet) const {
+  contacts.assign(horizon, {});
+  feet.assign(horizon, {});
+  for (Leg leg : kAllLegs) {
+    const int l = legIndex(leg);
+    const bool down = targets_[l].stance;
+    const double touchdown_in = down ? 0.0 : gait_.timeToTouchdown(leg, tg);
+    for (int k = 0; k < horizon; ++k) {
+      contacts[k][l] = (k + 0.5) * dt >= touchdown_in;
+      feet[k][l] = down ? stance_foot_world_[l] : targets_[l].touchdown_world;
     }
   }
 }

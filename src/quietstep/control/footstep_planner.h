@@ -24,6 +24,18 @@ struct LegTarget {
   Vec3 touchdown_world = Vec3::Zero();  // planned touchdown (swing) or stance foothold
 };
 
+// The ground under the footholds (control/map_terrain.h: the elevation map). Without one the
+// ground is flat at BodyMotion::foot_center_height - foot_radius.
+class FootholdTerrain {
+ public:
+  virtual ~FootholdTerrain() = default;
+  // Where a foot aimed at the ground point `nominal` lands: x, y moved to steppable ground, z the
+  // ground height there.
+  virtual Vec3 landing(Leg leg, const Vec3& nominal) const = 0;
+  // The highest ground on the way between two ground points (-inf if nothing is known).
+  virtual double highestGroundBetween(const Vec3& from, const Vec3& to) const = 0;
+};
+
 // What the foothold planner needs about the body, refreshed every tick.
 struct BodyMotion {
   Vec3 position_world = Vec3::Zero();
@@ -31,7 +43,8 @@ struct BodyMotion {
   Vec3 velocity_world = Vec3::Zero();
   planning::VelocityCommand command;
   double com_height = 0.3;
-  double foot_center_height = 0.02;  // ground + foot radius
+  double foot_center_height = 0.02;  // ground + foot radius (flat ground)
+  double pitch = 0.0;                // rad, of the body (caps the swing apex below the hips on terrain)
 };
 
 // Early touchdown: a swing foot that meets the ground late in its swing becomes a
@@ -46,11 +59,20 @@ struct ContactDetection {
 class FootstepPlanner {
  public:
   FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing, planning::FootholdPlanner footholds,
-                  ContactDetection detection = {});
+                  ContactDetection detection = {}, double foot_radius = 0.02);
 
   // Starts the gait clock at `t` with the feet where they are (all treated as in stance).
   void reset(double t, const std::array<Vec3, kNumLegs>& feet_world);
   void setGait(gait::GaitSchedule gait, double t, const std::array<Vec3, kNumLegs>& feet_world);
+  // Terrain-aware footholds (nullptr: flat ground). Not owned; must outlive the planner's use.
+  void setTerrain(const FootholdTerrain* terrain) { terrain_ = terrain; }
+  // Stopping without a stumble: from now on a foot in stance stays down and a swinging foot
+  // finishes its swing and stays down; halted() once every foot is down. setGait() clears it.
+  void requestHalt() { halting_ = true; }
+  bool halting() const { return halting_; }
+  bool halted() const;
+  // Ground height under a leg's stance foothold, or under its planned touchdown in swing.
+  double groundHeight(Leg leg) const { return ground_height_[legIndex(leg)]; }
   // Advances to time t with the measured feet, foot forces and the body motion.
   void update(double t, const std::array<Vec3, kNumLegs>& feet_world, const Vec4& foot_force, const BodyMotion& body);
 
@@ -68,6 +90,12 @@ class FootstepPlanner {
 
  private:
   planning::FootholdInput footholdInput(const BodyMotion& body) const;
+  // The foot-centre touchdown: the Raibert foothold on the terrain (the ground height in .z() of `ground`).
+  Vec3 foothold(Leg leg, const planning::FootholdInput& in, double time_to_touchdown, double* ground = nullptr) const;
+  void updateSwing(Leg leg, double t, double tg, const std::array<Vec3, kNumLegs>& feet_world,
+                   const planning::FootholdInput& in);
+  void predictHalting(double tg, int horizon, double dt, gait::ContactTable& contacts,
+                      std::vector<std::array<Vec3, kNumLegs>>& feet) const;
   void enterStance(Leg leg, double progress, const Vec3& foot_world);
   bool touchedDownEarly(Leg leg, double tg, double foot_force) const;
 
@@ -75,12 +103,19 @@ class FootstepPlanner {
   planning::SwingParams swing_params_;
   planning::FootholdPlanner footholds_;
   ContactDetection detection_;
+  double foot_radius_;
   std::array<bool, kNumLegs> early_contact_{};
   double gait_start_ = 0.0;
   std::array<LegTarget, kNumLegs> targets_;
   std::array<std::optional<planning::SwingTrajectory>, kNumLegs> swings_;
   std::array<Vec3, kNumLegs> stance_foot_world_;
   std::array<double, kNumLegs> liftoff_time_{};
+  std::array<double, kNumLegs> ground_height_{};
+  std::array<double, kNumLegs> planned_ground_{};  // of the swing's touchdown
+  const FootholdTerrain* terrain_ = nullptr;
+  bool halting_ = false;
+  double body_pitch_ = 0.0;
+  std::array<bool, kNumLegs> held_{};  // halting: this foot is down and stays down
 };
 
 }  // namespace quietstep::control

@@ -20,6 +20,11 @@ constexpr double kPassiveDamping = 0.5;         // N m s/rad while lying passive
 constexpr double kMaxPositionLead = 0.10;       // m, desired xy kept this close to the measured
 constexpr double kMaxYawLead = 0.25;            // rad, desired yaw kept this close to the measured
 constexpr double kMpcStartupGrace = 0.05;       // s to wait for the first MPC plan of a mode
+constexpr double kHaltSpeed = 0.05;             // m/s: a stopping robot plants its feet below this
+constexpr double kHaltYawRate = 0.1;            // rad/s
+constexpr double kTerrainTimeConstant = 0.25;   // s, low-pass of the body's terrain height and pitch
+constexpr double kMaxTerrainPitch = 0.35;       // rad
+constexpr double kTerrainPitchShare = 0.6;      // of the slope under the feet: keeps the rear hips higher
 
 gait::GaitSchedule walkingGait(const GaitConfig& g) {
   if (g.type == "walk") return gait::GaitSchedule::walk(g.swing_time);
@@ -72,18 +77,44 @@ LocomotionController::LocomotionController(ControllerConfig config, std::shared_
       safety_(config_.safety),
       stand_up_(config_.stand_up),
       sensor_check_(config_.sensor_check, model_->jointLowerLimits(), model_->jointUpperLimits()),
+      guard_(config_.safety, model_->torqueLimits()),
       wbic_(wbicParams(config_.wbic)) {
   validate(config_);
   if (!mpc_runner_) throw std::invalid_argument("LocomotionController: no MPC runner");
 
   mass_ = model_->totalMass();
   model_->compositeAtPose(standPose(config_.stand_up), com_offset_body_, inertia_body_);
-  planning::SwingParams swing{config_.swing.apex_height, config_.swing.lift_fraction};
+  planning::SwingParams swing{config_.swing.apex_height, config_.swing.lift_fraction, config_.swing.step_up_delay};
   const ContactDetection detection{config_.contact_detection.enabled, config_.contact_detection.force_threshold,
                                    config_.contact_detection.min_swing_progress};
   footsteps_ = std::make_unique<FootstepPlanner>(gait::GaitSchedule::stand(), swing,
-                                                 makeFootholdPlanner(*model_, config_.foothold), detection);
+                                                 makeFootholdPlanner(*model_, config_.foothold), detection,
+                                                 model_->legGeometry(Leg::FR).foot_radius);
   last_command_ = LowCommand::damping(config_.safety.damping_kd);
+  if (config_.terrain.perception) {
+    perception::FootholdSearchConfig search;
+    search.search_radius = config_.terrain.search_radius;
+    map_terrain_ = std::make_unique<MapTerrain>(perception::ElevationMapConfig{}, search);
+    terrain_ = map_terrain_.get();
+    footsteps_->setTerrain(terrain_);
+  }
+  if (config_.terrain.stair_guide) stair_guide_ = std::make_unique<behavior::StairGuide>(config_.terrain.guide);
+}
+
+void LocomotionController::addDepthFrame(const perception::PointCloud& cloud, const perception::Pose& mount) {
+  // Only standing or walking: before that the estimate has not settled (and the robot lies down).
+  const RobotState& state = estimator_->state();
+  const bool upright = fsm_.mode() == behavior::Mode::kStand || fsm_.mode() == behavior::Mode::kWalk;
+  if (!map_terrain_ || !upright || !state.position_world.allFinite() || !state.orientation.coeffs().allFinite())
+    return;
+  perception::Pose trunk;
+  trunk.rotation = state.rotation();
+  trunk.position = state.position_world;
+  map_terrain_->addDepthFrame(cloud, trunk, mount);
+}
+
+behavior::StairPhase LocomotionController::stairPhase() const {
+  return stair_guide_ ? stair_guide_->phase() : behavior::StairPhase::kWalking;
 }
 
 LocomotionController::~LocomotionController() = default;
@@ -108,6 +139,7 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
   for (Leg leg : kAllLegs) {
     expectation.stance[legIndex(leg)] = footsteps_->target(leg).stance;
     expectation.stance_progress[legIndex(leg)] = walking ? footsteps_->target(leg).stance_progress : 0.5;
+    if (terrain_ != nullptr) expectation.ground_height[legIndex(leg)] = footsteps_->groundHeight(leg);
   }
   // A rejected sample never reaches the estimator: the last estimate is held.
   const estimation::SensorIssue issue = sensor_check_.check(sensors);
@@ -115,6 +147,9 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
     estimator_->update(sensors, expectation);
     foot_force_ = sensors.foot_force;
   }
+  // The stand-up waits for sane sensors (command_guard.h, start gate).
+  if (fsm_.mode() == behavior::Mode::kPassive)
+    guard_.checkStartSample(sensors, issue == estimation::SensorIssue::kNone, sensor_check_.lastDetail());
   const RobotState& state = estimator_->state();
   if (state.position_world.allFinite() && state.orientation.coeffs().allFinite() && state.q.allFinite() &&
       state.qd.allFinite())
@@ -123,16 +158,24 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
   info_ = TickInfo{};
   info_.time = t;
   info_.sensor_issue = issue;
-  safety_.reportRejectedSamples(sensor_check_.consecutiveRejected(), sensor_check_.lastDetail());
+  // While passive, bad samples only hold back the start (the start gate waits for sane ones);
+  // from the stand-up on, too many in a row trip the monitor.
+  if (fsm_.mode() != behavior::Mode::kPassive)
+    safety_.reportRejectedSamples(sensor_check_.consecutiveRejected(), sensor_check_.lastDetail());
   const behavior::Mode before = fsm_.mode();
   const bool posture = before == behavior::Mode::kStand || before == behavior::Mode::kWalk;
   safety_.checkState(state, heightAboveFeet(state), posture);
 
+  if (before == behavior::Mode::kStand || before == behavior::Mode::kWalk) updateStairGuide(state);
+  info_.stair_phase = stairPhase();
+
   behavior::BehaviorInputs in;
-  in.start_requested = start_requested_;
+  in.start_requested = start_requested_ && guard_.sensorsVerified();
   in.stand_up_done = before == behavior::Mode::kStandUp && stand_up_.done(t);
-  in.walk_requested = walk_requested_;
-  in.stop_requested = !walk_requested_;
+  in.walk_requested = walkWanted();
+  in.stop_requested = !walkWanted();
+  in.feet_settled = footsteps_->halted();
+  if (estop_) safety_.trip(SafetyFault::kEStop, estop_cause_);
   in.fault = safety_.tripped() || estop_;
   if (fsm_.update(t, in)) onModeEntered(t, state);
 
@@ -144,10 +187,20 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
     case behavior::Mode::kWalk: cmd = locomotionTick(t, state); break;
     case behavior::Mode::kDamping: cmd = LowCommand::damping(config_.safety.damping_kd); break;
   }
+  cmd = guarded(cmd, sensors, issue == estimation::SensorIssue::kNone);
   info_.mode = fsm_.mode();
   info_.fault = safety_.fault();
   last_command_ = cmd;
   return cmd;
+}
+
+// The last line (command_guard.h): power protection and the stance-foot heights, then the
+// limits; damping once anything has tripped the safety monitor.
+LowCommand LocomotionController::guarded(const LowCommand& cmd, const SensorData& sensors, bool sample_accepted) {
+  if (sample_accepted) guard_.checkPower(sensors, safety_);
+  if (fsm_.mode() == behavior::Mode::kStand || fsm_.mode() == behavior::Mode::kWalk)
+    guard_.checkFootHeights(feetWorld(), footsteps_->stance(), safety_);
+  return guard_.limit(cmd, safety_);
 }
 
 void LocomotionController::onModeEntered(double t, const RobotState& state) {
@@ -156,16 +209,66 @@ void LocomotionController::onModeEntered(double t, const RobotState& state) {
     case behavior::Mode::kStand:
       desired_position_world_ = state.position_world;
       desired_yaw_ = so3::rollPitchYaw(state.rotation()).z();
-      ground_height_ = state.position_world.z() - heightAboveFeet(state);
       command_filter_.reset();
       footsteps_->setGait(gait::GaitSchedule::stand(), t, feetWorld());
+      ground_height_ = state.position_world.z() - heightAboveFeet(state);
+      if (terrain_ != nullptr) {  // a pause on a step keeps the body level with the ground under the feet
+        ground_height_ = 0.0;
+        for (Leg leg : kAllLegs) ground_height_ += footsteps_->groundHeight(leg) / kNumLegs;
+      }
       mpc_runner_->reset();
       break;
-    case behavior::Mode::kWalk:
-      footsteps_->setGait(walkingGait(config_.gait), t, feetWorld());
+    case behavior::Mode::kWalk: {
+      // The stair phases start from a pause (stand), so the gait changes only here.
+      const behavior::StairPhase phase = stairPhase();
+      const bool stairs = phase == behavior::StairPhase::kClimb || phase == behavior::StairPhase::kDescend;
+      footsteps_->setGait(walkingGait(stairs ? config_.terrain.stair_gait : config_.gait), t, feetWorld());
       break;
+    }
     default: break;
   }
+}
+
+bool LocomotionController::walkWanted() const { return walk_requested_ && !stair_decision_.stop; }
+
+// The stair behaviour sees the ground under the feet and the map's profile ahead of the front feet.
+void LocomotionController::updateStairGuide(const RobotState& state) {
+  if (!stair_guide_) return;
+  behavior::StairObservation obs;
+  for (Leg leg : kAllLegs) {
+    obs.ground_height[legIndex(leg)] = footsteps_->groundHeight(leg);
+    obs.stance[legIndex(leg)] = footsteps_->target(leg).stance;
+  }
+  obs.standing = fsm_.mode() == behavior::Mode::kStand;
+  const Vec3 front_mid = 0.5 * (model_->footPosition(Leg::FR) + model_->footPosition(Leg::FL));
+  const Vec3 heading = so3::rotationZ(so3::rollPitchYaw(state.rotation()).z()) * Vec3::UnitX();
+  obs.profile = map_terrain_->profile(front_mid, heading, config_.terrain.guide.approach_distance + 0.2,
+                                      obs.profile_spacing);
+  obs.go = go_event_;
+  go_event_ = false;
+  stair_decision_ = stair_guide_->update(obs);
+}
+
+// A stop while walking: slow down at the command filter's deceleration, then plant the feet
+// (FootstepPlanner::requestHalt); the behaviour FSM stands once every foot is down.
+void LocomotionController::slowDownToHalt() {
+  const planning::VelocityCommand& c = command_filter_.current();
+  const bool slow = std::abs(c.vx) < kHaltSpeed && std::abs(c.vy) < kHaltSpeed && std::abs(c.yaw_rate) < kHaltYawRate;
+  if (slow && !footsteps_->halting()) footsteps_->requestHalt();
+}
+
+// On terrain the body's reference height and pitch follow the ground under the feet: the mean
+// of the four ground heights, and the slope from the rear pair to the front pair (nose up on
+// the way up), low-passed so a touchdown on a step raises the body smoothly.
+void LocomotionController::followTerrain() {
+  const double front = 0.5 * (footsteps_->groundHeight(Leg::FR) + footsteps_->groundHeight(Leg::FL));
+  const double rear = 0.5 * (footsteps_->groundHeight(Leg::RR) + footsteps_->groundHeight(Leg::RL));
+  const double length = model_->legGeometry(Leg::FR).hip_body.x() - model_->legGeometry(Leg::RR).hip_body.x();
+  const double pitch =
+      std::clamp(kTerrainPitchShare * std::atan2(rear - front, length), -kMaxTerrainPitch, kMaxTerrainPitch);
+  const double alpha = config_.control_dt / (kTerrainTimeConstant + config_.control_dt);
+  ground_height_ += alpha * (0.5 * (front + rear) - ground_height_);
+  desired_pitch_ += alpha * (pitch - desired_pitch_);
 }
 
 BodyMotion LocomotionController::bodyMotion(const RobotState& state) const {
@@ -176,6 +279,7 @@ BodyMotion LocomotionController::bodyMotion(const RobotState& state) const {
   body.command = command_filter_.current();
   body.com_height = config_.body_height;
   body.foot_center_height = ground_height_ + model_->legGeometry(Leg::FR).foot_radius;
+  body.pitch = so3::rollPitchYaw(state.rotation()).y();
   return body;
 }
 
@@ -188,6 +292,7 @@ void LocomotionController::updateDesiredBody(const RobotState& state) {
   for (int i = 0; i < 2; ++i)
     desired_position_world_[i] = std::clamp(desired_position_world_[i], state.position_world[i] - kMaxPositionLead,
                                             state.position_world[i] + kMaxPositionLead);
+  if (terrain_ != nullptr) followTerrain();
   desired_position_world_.z() = ground_height_ + config_.body_height;
   const double yaw = so3::rollPitchYaw(state.rotation()).z();
   desired_yaw_ = wrapAngle(yaw + std::clamp(wrapAngle(desired_yaw_ - yaw), -kMaxYawLead, kMaxYawLead));
@@ -202,6 +307,7 @@ void LocomotionController::updateMpc(double t, const RobotState& state, const Bo
   in.com_world = model_->comPosition();
   in.desired_position_world = desired_position_world_;
   in.desired_yaw = desired_yaw_;
+  in.desired_pitch = desired_pitch_;
   in.command = command_filter_.current();
   in.foot_radius = model_->legGeometry(Leg::FR).foot_radius;
   in.params.mass = mass_;
@@ -217,12 +323,19 @@ void LocomotionController::updateMpc(double t, const RobotState& state, const Bo
 
 LowCommand LocomotionController::locomotionTick(double t, const RobotState& state) {
   const planning::VelocityCommand zero{};
-  command_filter_.update(fsm_.mode() == behavior::Mode::kWalk ? velocity_target_ : zero, config_.control_dt);
+  const bool walking = fsm_.mode() == behavior::Mode::kWalk, stopping = walking && !walkWanted();
+  planning::VelocityCommand target = velocity_target_;
+  target.vx = std::min(target.vx, stair_decision_.max_speed);
+  command_filter_.update(walking && !stopping ? target : zero, config_.control_dt);
+  if (stopping) slowDownToHalt();
   info_.command = command_filter_.current();
   updateDesiredBody(state);
   const BodyMotion body = bodyMotion(state);
+  if (map_terrain_) map_terrain_->setTravelDirection(so3::rotationZ(desired_yaw_) * Vec3(target.vx, target.vy, 0.0));
   footsteps_->update(t, feetWorld(), foot_force_, body);
   info_.planned_stance = footsteps_->stance();
+  for (Leg leg : kAllLegs) info_.ground_height[legIndex(leg)] = footsteps_->groundHeight(leg);
+  info_.desired_pitch = desired_pitch_;
   if (mpc_runner_->updateDue(t)) updateMpc(t, state, body);
   const mpc::MpcSolution* solution = mpc_runner_->usableSolution(t);
   // A plan older than its horizon says nothing about now (e.g. the MPC keeps failing).
@@ -246,7 +359,7 @@ LowCommand LocomotionController::wholeBodyCommand(const RobotState& state, const
 
   std::vector<wbc::WbcTask> tasks;
   wbc::OrientationTarget ori;
-  ori.rotation = so3::rotationZ(desired_yaw_);
+  ori.rotation = so3::rotationZ(desired_yaw_) * so3::rotationY(desired_pitch_);
   ori.omega_world = Vec3(0.0, 0.0, c.yaw_rate);
   tasks.push_back(wbc::bodyOrientationTask(state, ori, {config_.wbic.kp_orientation, config_.wbic.kd_orientation}));
   wbc::LinearTarget pos;
@@ -272,7 +385,9 @@ LowCommand LocomotionController::wholeBodyCommand(const RobotState& state, const
   LowCommand cmd;
   const Vec12& tau_max = model_->torqueLimits();
   for (Leg leg : kAllLegs) {
-    const JointGains& gains = contacts.stance[legIndex(leg)] ? config_.stance_gains : config_.swing_gains;
+    const bool stance = contacts.stance[legIndex(leg)], stairs = stair_decision_.stair_gains;
+    const JointGains& gains = stairs ? (stance ? config_.terrain.stair_stance_gains : config_.terrain.stair_swing_gains)
+                                     : (stance ? config_.stance_gains : config_.swing_gains);
     for (JointRole role : kAllJointRoles) {
       const int i = jointIndex(leg, role);
       JointCommand& j = cmd.joints[i];

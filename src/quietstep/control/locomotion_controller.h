@@ -10,8 +10,11 @@
 #include "quietstep/behavior/behavior_fsm.h"
 #include "quietstep/behavior/velocity_command.h"
 #include "quietstep/common/robot_io.h"
+#include "quietstep/control/command_guard.h"
 #include "quietstep/control/controller_config.h"
 #include "quietstep/control/footstep_planner.h"
+#include "quietstep/control/map_terrain.h"
+#include "quietstep/behavior/stair_guide.h"
 #include "quietstep/control/safety_monitor.h"
 #include "quietstep/control/stand_up.h"
 #include "quietstep/estimation/sensor_check.h"
@@ -42,6 +45,9 @@ struct TickInfo {
   bool wbc_ok = true;
   SafetyFault fault = SafetyFault::kNone;
   estimation::SensorIssue sensor_issue = estimation::SensorIssue::kNone;  // of this tick's sample
+  behavior::StairPhase stair_phase = behavior::StairPhase::kWalking;
+  std::array<double, kNumLegs> ground_height{};  // m, under each foot as the planner sees it
+  double desired_pitch = 0.0;                    // rad, the body pitch reference (terrain)
 };
 
 class LocomotionController {
@@ -56,14 +62,37 @@ class LocomotionController {
 
   // Operator interface.
   void setVelocityTarget(const planning::VelocityCommand& target) { velocity_target_ = target; }
+  // Stand up once the start-up check has verified the sensors (sensorsVerified()); until then it waits.
   void requestStart() { start_requested_ = true; }
   void requestWalk(bool walk) { walk_requested_ = walk; }
-  void eStop() { estop_ = true; }
+  // The handler's "go" (walk on; also ends a guide-dog pause) and "stop" (stand still).
+  void operatorGo() {
+    walk_requested_ = true;
+    go_event_ = true;
+  }
+  void operatorStop() { walk_requested_ = false; }
+  void eStop(std::string cause = "operator e-stop") {
+    estop_ = true;
+    estop_cause_ = std::move(cause);
+  }
+  // The hardware loop, every tick before tick(): the age (s) of the newest valid robot state.
+  // Older than safety.comm_timeout -> the safety monitor trips (comm_lost) and the robot is damped.
+  void reportCommunication(double state_age_s) { guard_.checkCommunication(state_age_s, safety_); }
+  // True when the last safety.start_samples samples while passive were sane (command_guard.h).
+  bool sensorsVerified() const { return guard_.sensorsVerified(); }
+
+  // A depth frame from the camera at `mount` on the trunk, fused at the current estimate (ignored
+  // unless terrain.perception is on).
+  void addDepthFrame(const perception::PointCloud& cloud, const perception::Pose& mount);
+  const MapTerrain* terrain() const { return map_terrain_.get(); }
+  // The stair behaviour's phase (walking when the guide is off).
+  behavior::StairPhase stairPhase() const;
 
   behavior::Mode mode() const { return fsm_.mode(); }
   const TickInfo& info() const { return info_; }
   const RobotState& estimatedState() const { return estimator_->state(); }
   const SafetyMonitor& safety() const { return safety_; }
+  const CommandGuard& commandGuard() const { return guard_; }
   const estimation::SensorCheck& sensorCheck() const { return sensor_check_; }
   const mpc::MpcRunner& mpcRunner() const { return *mpc_runner_; }
   const ControllerConfig& config() const { return config_; }
@@ -73,10 +102,15 @@ class LocomotionController {
   LowCommand locomotionTick(double t, const RobotState& state);
   BodyMotion bodyMotion(const RobotState& state) const;
   void updateDesiredBody(const RobotState& state);
+  void followTerrain();
+  void updateStairGuide(const RobotState& state);
+  bool walkWanted() const;
+  void slowDownToHalt();
   void updateMpc(double t, const RobotState& state, const BodyMotion& body);
   LowCommand wholeBodyCommand(const RobotState& state, const Vec12& forces_mpc);
   std::array<Vec3, kNumLegs> feetWorld() const;
   double heightAboveFeet(const RobotState& state) const;
+  LowCommand guarded(const LowCommand& cmd, const SensorData& sensors, bool sample_accepted);
 
   ControllerConfig config_;
   std::shared_ptr<model::RobotModel> model_;
@@ -87,6 +121,7 @@ class LocomotionController {
   SafetyMonitor safety_;
   StandUp stand_up_;
   estimation::SensorCheck sensor_check_;
+  CommandGuard guard_;
   std::unique_ptr<FootstepPlanner> footsteps_;
   wbc::Wbic wbic_;
 
@@ -98,11 +133,18 @@ class LocomotionController {
   // Desired body pose, integrated from the command and kept near the measured one.
   Vec3 desired_position_world_ = Vec3::Zero();
   double desired_yaw_ = 0.0;
-  double ground_height_ = 0.0;
+  double desired_pitch_ = 0.0;  // rad, follows the terrain under the feet (0 on flat ground)
+  double ground_height_ = 0.0;  // m, under the body (the feet's mean ground on terrain)
+  std::unique_ptr<MapTerrain> map_terrain_;    // when perception is on
+  const FootholdTerrain* terrain_ = nullptr;   // = map_terrain_, as the planners see it
+  std::unique_ptr<behavior::StairGuide> stair_guide_;
+  behavior::StairDecision stair_decision_;
+  bool go_event_ = false;
 
   Vec4 foot_force_ = Vec4::Zero();  // measured, for touchdown detection
   planning::VelocityCommand velocity_target_;
   bool start_requested_ = false, walk_requested_ = false, estop_ = false;
+  std::string estop_cause_;
   LowCommand last_command_;
   TickInfo info_;
 };

@@ -27,7 +27,7 @@ mpc::MpcProblem buildMpcProblem(const MpcProblemInputs& in, const FootstepPlanne
   p.reference.resize(in.horizon);
   for (int k = 0; k < in.horizon; ++k) {
     mpc::SrbState& r = p.reference[k];
-    r.rotation = so3::rotationZ(reference[k].yaw);
+    r.rotation = so3::rotationZ(reference[k].yaw) * so3::rotationY(in.desired_pitch);
     r.com_world = reference[k].position_world + r.rotation * com_offset_body;
     r.velocity_world = reference[k].velocity_world;
     r.omega_body = Vec3(0.0, 0.0, reference[k].yaw_rate);

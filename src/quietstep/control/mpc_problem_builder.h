@@ -15,6 +15,7 @@ struct MpcProblemInputs {
   Vec3 com_world = Vec3::Zero();               // from the whole-body model
   Vec3 desired_position_world = Vec3::Zero();  // trunk origin reference at `time`
   double desired_yaw = 0.0;
+  double desired_pitch = 0.0;                  // rad, following the terrain (stairs); 0 on flat ground
   planning::VelocityCommand command;
   double foot_radius = 0.02;
   mpc::SrbParams params;

@@ -17,6 +17,11 @@ std::string_view toString(SafetyFault fault) {
     case SafetyFault::kWbcFailure: return "wbc_failure";
     case SafetyFault::kMpcFailure: return "mpc_failure";
     case SafetyFault::kSensorFault: return "sensor_fault";
+    case SafetyFault::kPowerLimit: return "power_limit";
+    case SafetyFault::kCommLost: return "comm_lost";
+    case SafetyFault::kFootHeight: return "foot_height";
+    case SafetyFault::kBadCommand: return "bad_command";
+    case SafetyFault::kEStop: return "e_stop";
   }
   return "unknown";
 }

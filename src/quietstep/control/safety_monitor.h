@@ -10,7 +10,9 @@
 namespace quietstep::control {
 
 enum class SafetyFault { kNone, kNonFiniteState, kRollLimit, kPitchLimit, kLowHeight, kWbcFailure, kMpcFailure,
-                         kSensorFault };
+                         kSensorFault,
+                         // Found by the command guard (control/command_guard.h) or the operator.
+                         kPowerLimit, kCommLost, kFootHeight, kBadCommand, kEStop };
 std::string_view toString(SafetyFault fault);
 
 class SafetyMonitor {
@@ -25,12 +27,15 @@ class SafetyMonitor {
   // Trips when more than the allowed number of sensor samples in a row were rejected.
   SafetyFault reportRejectedSamples(int consecutive, const std::string& last_detail);
 
+  // Trips with a cause found elsewhere (the command guard, an e-stop). The first trip is kept;
+  // returns the fault in force.
+  SafetyFault trip(SafetyFault fault, std::string detail);
+
   bool tripped() const { return fault_ != SafetyFault::kNone; }
   SafetyFault fault() const { return fault_; }
   const std::string& detail() const { return detail_; }
 
  private:
-  SafetyFault trip(SafetyFault fault, std::string detail);
   SafetyConfig config_;
   SafetyFault fault_ = SafetyFault::kNone;
   std::string detail_;

@@ -167,7 +167,7 @@ void applyH(const Matrix& M, const std::array<int, kNumLegs>& feet, int n_feet, 
 
 // The measurement update. Returns false if the innovation covariance is not positive definite.
 bool correct(Vec18& x, Mat18& P, const std::array<LegMeasurement, kNumLegs>& legs,
-             const std::array<bool, kNumLegs>& used, const std::array<double, kNumLegs>& noise_factor,
+             const std::array<double, kNumLegs>& ground_height, const std::array<bool, kNumLegs>& used, const std::array<double, kNumLegs>& noise_factor,
              const KalmanFilterConfig& c) {
   std::array<int, kNumLegs> feet{};
   int n_feet = 0;
@@ -182,7 +182,7 @@ bool correct(Vec18& x, Mat18& P, const std::array<LegMeasurement, kNumLegs>& leg
     const Vec3 foot_world = x.segment<3>(footState(l));
     innovation.segment<3>(row) = legs[l].foot_minus_base_world - (foot_world - x.segment<3>(kPosition));
     innovation.segment<3>(row + 3) = legs[l].base_velocity_world - x.segment<3>(kVelocity);
-    innovation[row + 6] = c.foot_radius - foot_world.z();
+    innovation[row + 6] = ground_height[l] + c.foot_radius - foot_world.z();
     r_diag.segment<3>(row).setConstant(c.foot_sensor_noise_position);
     r_diag.segment<3>(row + 3).setConstant(c.foot_sensor_noise_velocity * noise_factor[l]);
     r_diag[row + 6] = c.foot_height_sensor_noise * noise_factor[l];
@@ -251,11 +251,11 @@ void initialiseOnFlatGround(Vec18& x, Mat18& P, const std::array<LegMeasurement,
 // Predict over dt, correct with the feet in contact, carry the others along with the base.
 // Returns false if the result is not usable.
 bool filterStep(Vec18& x, Mat18& P, const SensorData& s, double dt, const std::array<LegMeasurement, kNumLegs>& legs,
-                const std::array<bool, kNumLegs>& used, const std::array<double, kNumLegs>& noise_factor,
+                const std::array<double, kNumLegs>& ground_height, const std::array<bool, kNumLegs>& used, const std::array<double, kNumLegs>& noise_factor,
                 const KalmanFilterConfig& c) {
   const Vec3 accel_world = s.imu_orientation.normalized() * s.imu_accel_body - Vec3(0.0, 0.0, kGravity);
   predict(x, P, accel_world, dt, noise_factor, c);
-  if (!correct(x, P, legs, used, noise_factor, c)) return false;
+  if (!correct(x, P, legs, ground_height, used, noise_factor, c)) return false;
   for (int l = 0; l < kNumLegs; ++l)
     if (!used[l]) anchorToBase(x, P, l, legs[l], c);
   boundHorizontalVariance(P, c.max_horizontal_variance);
@@ -315,7 +315,7 @@ bool LinearKalmanFilter::update(const SensorData& sensors, const ContactExpectat
   } else {
     const double dt = sensors.time - next.last_time;
     const bool ok = dt > 0.0 &&  // not a repeated or out-of-order sample
-                    filterStep(next.x, next.P, sensors, std::min(dt, config_.max_dt), legs, used, noise_factor, config_);
+                    filterStep(next.x, next.P, sensors, std::min(dt, config_.max_dt), legs, contacts.ground_height, used, noise_factor, config_);
     if (!ok) {
       ++rejected_samples_;
       return false;

@@ -11,7 +11,7 @@
 // Measurements per foot in contact (7 each, up to 28):
 //   foot - base position        = R r            (r: leg kinematics minus the IMU, trunk frame) (12)
 //   base velocity (foot still)  = -R (w x r + J qd_leg) [+ w_foot x radius z, rolling]  (12)
-//   foot centre height          = foot radius    (flat ground at z = 0)                (4)
+//   foot centre height          = ground height under the foot + foot radius           (4)
 // Orientation and angular velocity are the IMU's; joints are copied from the sample.
 //
 // Contact trust (contactTrust below) scales a foot's process noise and its velocity and

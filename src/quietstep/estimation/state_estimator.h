@@ -14,6 +14,9 @@ namespace quietstep::estimation {
 struct ContactExpectation {
   std::array<bool, kNumLegs> stance{};
   std::array<double, kNumLegs> stance_progress{};  // 0..1 through the stance, 0 in swing
+  // m, height of the ground under each foot (world z; 0 on flat ground). On stairs the
+  // controller fills it from the terrain map, so a foot on a step is not pulled to z = 0.
+  std::array<double, kNumLegs> ground_height{};
 };
 
 class StateEstimator {

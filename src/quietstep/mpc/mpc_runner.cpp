@@ -1,8 +1,12 @@
 #include "quietstep/mpc/mpc_runner.h"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <stdexcept>
 #include <utility>
+
+#include "quietstep/common/realtime_loop.h"
 
 namespace quietstep::mpc {
 
@@ -11,8 +15,35 @@ MpcRunner::MpcRunner(std::unique_ptr<MpcSolver> solver, MpcRunnerConfig config)
   if (!solver_) throw std::invalid_argument("MpcRunner: no solver");
   if (!(config_.update_period > 0.0)) throw std::invalid_argument("MpcRunner: update_period must be > 0");
   if (!(config_.latency >= 0.0)) throw std::invalid_argument("MpcRunner: latency must be >= 0");
+  if (config_.thread_priority < 0 || config_.thread_priority > 99)
+    throw std::invalid_argument("MpcRunner: thread_priority must be 0 (normal) or 1..99");
+  if (config_.thread_cpu < -1 || config_.thread_cpu >= CPU_SETSIZE)
+    throw std::invalid_argument("MpcRunner: thread_cpu must be -1 (no pinning) or a CPU number");
   solver_name_ = solver_->name();
-  if (config_.realtime) worker_ = std::thread([this] { workerLoop(); });
+  if (config_.realtime) {
+    worker_ = std::thread([this] { workerLoop(); });
+    // Wait until the thread has applied its scheduling, so threadError() is final here.
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait(lock, [this] { return worker_started_; });
+  }
+}
+
+void MpcRunner::applyThreadScheduling() {
+  RealtimeConfig rt;
+  rt.priority = config_.thread_priority;
+  rt.cpu = config_.thread_cpu;
+  try {
+    applyRealtime(rt);
+  } catch (const std::exception& e) {
+    // Never let this end the process: record it and keep solving with normal scheduling
+    // (a priority granted before the pinning failed is given back).
+    thread_error_ = std::string("MPC thread: ") + e.what() + " (running with normal scheduling, not pinned)";
+    try {
+      applyRealtime(RealtimeConfig{});
+    } catch (const std::exception&) {
+      // Going back to normal scheduling is always permitted.
+    }
+  }
 }
 
 MpcRunner::~MpcRunner() {
@@ -78,7 +109,10 @@ MpcStatus MpcRunner::submit(const MpcProblem& problem) {
 }
 
 void MpcRunner::workerLoop() {
+  applyThreadScheduling();
   std::unique_lock<std::mutex> lock(mutex_);
+  worker_started_ = true;
+  wake_.notify_all();
   for (;;) {
     wake_.wait(lock, [this] { return stop_ || next_problem_.has_value(); });
     if (stop_) return;

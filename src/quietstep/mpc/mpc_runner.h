@@ -35,6 +35,9 @@ struct MpcRunnerConfig {
   LatencyModel latency_model = LatencyModel::kFixed;
   double latency = 0.0;          // s, fixed latency model
   bool realtime = false;         // solve on a dedicated thread
+  // Real-time mode only: the solver thread's scheduling (common/realtime_loop.h).
+  int thread_priority = 0;       // 0: normal scheduling; 1..99: SCHED_FIFO with this priority
+  int thread_cpu = -1;           // -1: no pinning; else pin the solver thread to this CPU
 };
 
 class MpcRunner {
@@ -56,6 +59,9 @@ class MpcRunner {
   void reset();
 
   const std::string& solverName() const { return solver_name_; }
+  // Why the solver thread could not get its priority or CPU ("" if it did, or not real-time).
+  // The thread then runs with normal scheduling; set before the constructor returns.
+  const std::string& threadError() const { return thread_error_; }
   // Statistics (thread-safe).
   int updates() const;
   int failures() const;
@@ -71,9 +77,11 @@ class MpcRunner {
   void advanceSchedule(double t, double latency);
   void record(const MpcSolution& solution, MpcStatus status);
   void workerLoop();
+  void applyThreadScheduling();
 
   std::unique_ptr<MpcSolver> solver_;
   std::string solver_name_;
+  std::string thread_error_;
   MpcRunnerConfig config_;
   double next_due_ = -1e300;
   MpcSolution ready_;
@@ -91,7 +99,7 @@ class MpcRunner {
   std::optional<MpcProblem> next_problem_;
   long next_problem_epoch_ = 0;
   std::optional<MpcSolution> published_;
-  bool busy_ = false, stop_ = false;
+  bool busy_ = false, stop_ = false, worker_started_ = false;
   long epoch_ = 0;  // reset() invalidates solutions of problems submitted before it
   std::thread worker_;
 };

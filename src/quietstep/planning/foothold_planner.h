@@ -48,6 +48,8 @@ class FootholdPlanner {
   Vec3 plan(Leg leg, const FootholdInput& in, double time_to_touchdown) const;
 
   const FootholdParams& params() const { return params_; }
+  // The nominal foot point under the hip (body frame, z = 0).
+  const Vec3& nominal(Leg leg) const { return nominal_[legIndex(leg)]; }
 
  private:
   std::array<Vec3, kNumLegs> nominal_;

@@ -38,7 +38,13 @@ void validate(double duration, const SwingParams& params) {
   if (!(params.lift_fraction > 0.0 && params.lift_fraction < 1.0)) {
     throwInvalid("lift_fraction", str(params.lift_fraction), "must be in (0, 1)");
   }
+  if (!(params.step_up_delay >= 0.0 && params.step_up_delay < params.lift_fraction)) {
+    throwInvalid("step_up_delay", str(params.step_up_delay), "must be in [0, lift_fraction)");
+  }
 }
+
+// A path that climbs (a step up ahead) holds x, y for the first step_up_delay of the swing.
+constexpr double kClimbThreshold = 0.02;  // m
 
 // Quintic smoothstep and its derivatives in the normalised time u in [0, 1]; value, first and
 // second derivative are 0/0/0 at u = 0 and 1/0/0 at u = 1.
@@ -68,12 +74,19 @@ double segment(double a, double b, double t, double span, Order order) {
 }
 
 // The whole swing at time t (already clamped to [0, duration]).
-Vec3 evaluate(const Vec3& p0, const Vec3& p1, double duration, const SwingParams& params, double t,
+struct Apex {
+  double clearance_z, ceiling_z, min_clearance;
+};
+
+Vec3 evaluate(const Vec3& p0, const Vec3& p1, const Apex& apex, double duration, const SwingParams& params, double t,
               Order order) {
+  const double clearance_z = apex.clearance_z;
+  const double top = std::max({p0.z(), p1.z(), clearance_z});
+  const double t_hold = top > p0.z() + kClimbThreshold ? params.step_up_delay * duration : 0.0;
   Vec3 out;
-  out.x() = segment(p0.x(), p1.x(), t, duration, order);
-  out.y() = segment(p0.y(), p1.y(), t, duration, order);
-  const double apex_z = std::max(p0.z(), p1.z()) + params.apex_height;
+  out.x() = segment(p0.x(), p1.x(), t - t_hold, duration - t_hold, order);
+  out.y() = segment(p0.y(), p1.y(), t - t_hold, duration - t_hold, order);
+  const double apex_z = std::max(std::min(top + params.apex_height, apex.ceiling_z), top + apex.min_clearance);
   const double t_apex = params.lift_fraction * duration;
   out.z() = t < t_apex ? segment(p0.z(), apex_z, t, t_apex, order)
                        : segment(apex_z, p1.z(), t - t_apex, duration - t_apex, order);
@@ -102,18 +115,30 @@ void SwingTrajectory::setTouchdown(const Vec3& touchdown_world) {
   touchdown_ = touchdown_world;
 }
 
+void SwingTrajectory::setCeiling(double ceiling_z, double min_clearance) {
+  if (std::isnan(ceiling_z) || !(min_clearance >= 0.0))
+    throwInvalid("ceiling_z / min_clearance", str(ceiling_z) + " / " + str(min_clearance), "not NaN / >= 0");
+  ceiling_z_ = ceiling_z;
+  min_clearance_ = min_clearance;
+}
+
+void SwingTrajectory::setClearance(double clearance_z) {
+  if (std::isnan(clearance_z)) throwInvalid("clearance_z", str(clearance_z), "must not be NaN");
+  clearance_z_ = clearance_z;
+}
+
 // Clamping t is enough for the derivatives to vanish outside [0, duration]: the smoothstep's
 // first and second derivatives are zero at both ends.
 Vec3 SwingTrajectory::position(double t) const {
-  return evaluate(liftoff_, touchdown_, duration_, params_, clampTime(t, duration_), Order::Position);
+  return evaluate(liftoff_, touchdown_, Apex{clearance_z_, ceiling_z_, min_clearance_}, duration_, params_, clampTime(t, duration_), Order::Position);
 }
 
 Vec3 SwingTrajectory::velocity(double t) const {
-  return evaluate(liftoff_, touchdown_, duration_, params_, clampTime(t, duration_), Order::Velocity);
+  return evaluate(liftoff_, touchdown_, Apex{clearance_z_, ceiling_z_, min_clearance_}, duration_, params_, clampTime(t, duration_), Order::Velocity);
 }
 
 Vec3 SwingTrajectory::acceleration(double t) const {
-  return evaluate(liftoff_, touchdown_, duration_, params_, clampTime(t, duration_), Order::Acceleration);
+  return evaluate(liftoff_, touchdown_, Apex{clearance_z_, ceiling_z_, min_clearance_}, duration_, params_, clampTime(t, duration_), Order::Acceleration);
 }
 
 }  // namespace quietstep::planning

@@ -4,10 +4,14 @@
 // Horizontal (x, y): quintic smoothstep s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 over the
 // whole swing (zero velocity and acceleration at both ends).
 // Vertical (z): rises over the first `lift_fraction` of the swing to the apex
-// max(z_liftoff, z_touchdown) + apex_height, then descends to z_touchdown over the
+// max(z_liftoff, z_touchdown, clearance) + apex_height (clearance: the highest foot-centre
+// height the terrain between lift-off and touchdown demands; -inf on flat ground), then descends to z_touchdown over the
 // rest (the paper's slow descent: 35 % up, 65 % down), each segment a quintic
 // smoothstep, so velocity and acceleration are continuous and zero at lift-off, apex
-// and touchdown.
+// and touchdown. When the apex base is more than 2 cm above lift-off (a step up), x and y wait
+// for the first `step_up_delay` of the swing, so the toe rises before it moves towards the riser.
+#include <limits>
+
 #include "quietstep/common/types.h"
 
 namespace quietstep::planning {
@@ -15,6 +19,7 @@ namespace quietstep::planning {
 struct SwingParams {
   double apex_height = 0.08;   // m above the higher of lift-off and touchdown, > 0
   double lift_fraction = 0.35; // share of the swing time spent rising, in (0, 1)
+  double step_up_delay = 0.0;  // share of the swing x, y wait on a step up, in [0, lift_fraction)
 };
 
 class SwingTrajectory {
@@ -24,6 +29,11 @@ class SwingTrajectory {
 
   // Footholds are re-planned during the swing; the lift-off point stays.
   void setTouchdown(const Vec3& touchdown_world);
+  // The highest foot-centre height along the path (terrain + foot radius); not NaN.
+  void setClearance(double clearance_z);
+  // The highest the foot can reach (below the hip by the leg's folded length): the apex is capped
+  // there, but stays at least min_clearance above the higher of lift-off, touchdown and clearance.
+  void setCeiling(double ceiling_z, double min_clearance);
 
   // t is the time since lift-off; clamped to [0, duration].
   Vec3 position(double t) const;
@@ -37,6 +47,9 @@ class SwingTrajectory {
  private:
   Vec3 liftoff_, touchdown_;
   double duration_;
+  double clearance_z_ = -std::numeric_limits<double>::infinity();
+  double ceiling_z_ = std::numeric_limits<double>::infinity();
+  double min_clearance_ = 0.0;
   SwingParams params_;
 };
 

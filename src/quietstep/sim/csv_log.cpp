@@ -30,6 +30,12 @@ void CsvLog::writeHeader() {
   out_ << ",est_x,est_y,est_z,est_roll,est_pitch,est_yaw,est_vx,est_vy,est_vz,sensor_issue";
   for (Leg leg : kAllLegs)
     for (const char* axis : {"x", "y", "z"}) out_ << ",foot_v" << axis << "_" << legName(leg);
+  // Terrain: the stair behaviour's phase, the ground under each foot as planned, the pitch reference,
+  // and the true feet (for footholds on a map figure).
+  out_ << ",non_foot_contact,stair_phase,des_pitch";
+  for (Leg leg : kAllLegs) out_ << ",ground_" << legName(leg);
+  for (Leg leg : kAllLegs)
+    for (const char* axis : {"x", "y", "z"}) out_ << ",foot_" << axis << "_" << legName(leg);
   out_ << "\n";
 }
 
@@ -62,6 +68,11 @@ void CsvLog::writeEstimate(const TickSample& s) {
   out_ << "," << estimation::toString(s.info->sensor_issue);
   for (int l = 0; l < kNumLegs; ++l)
     for (int k = 0; k < 3; ++k) out_ << "," << s.truth->foot_velocity_world[l][k];
+  out_ << "," << (s.truth->non_foot_contact ? 1 : 0) << "," << behavior::toString(s.info->stair_phase) << ","
+       << s.info->desired_pitch;
+  for (int l = 0; l < kNumLegs; ++l) out_ << "," << s.info->ground_height[l];
+  for (int l = 0; l < kNumLegs; ++l)
+    for (int k = 0; k < 3; ++k) out_ << "," << s.truth->foot_position_world[l][k];
   out_ << "\n";
 }
 

@@ -56,6 +56,35 @@ void readCommand(const YAML::Node& node, RunOptions& o, const std::string& where
   }
 }
 
+// The handler's cues: a list of {t, command} with command go or stop, t since walking starts.
+void readOperatorEvents(const YAML::Node& node, RunOptions& o, const std::string& where) {
+  if (!node) return;
+  if (!node.IsSequence()) throw ConfigError(where + "operator must be a list of {t, command}");
+  for (size_t i = 0; i < node.size(); ++i) {
+    ConfigReader r(node[i], "operator[" + std::to_string(i) + "]");
+    OperatorEvent e;
+    r.read("t", e.time, 0.0, 3600.0);
+    r.read("command", e.command, {"go", "stop"});
+    r.rejectUnknownKeys();
+    if (!o.operator_events.empty() && e.time < o.operator_events.back().time)
+      throw ConfigError(where + "operator[" + std::to_string(i) + "].t must not be earlier than the one before");
+    o.operator_events.push_back(e);
+  }
+}
+
+// The simulated depth camera: on/off and the settings a scenario may change.
+void readCamera(ConfigReader r, RunOptions& o) {
+  r.read("enabled", o.camera);
+  perception::DepthCameraConfig& c = o.camera_config;
+  r.read("width", c.width, 8, 1280);
+  r.read("height", c.height, 8, 720);
+  r.read("rate", c.rate, 1.0, 90.0);
+  r.read("noise", c.noise);
+  r.read("threads", c.threads, 1, 16);
+  r.read("max_range", c.max_range, 0.5, 10.0);
+  r.rejectUnknownKeys();
+}
+
 robot::ExternalForce readPush(const YAML::Node& n, const std::string& path) {
   ConfigReader r(n, path);
   robot::ExternalForce f;
@@ -185,6 +214,7 @@ RunOptions scenarioFromYaml(const YAML::Node& input, const std::string& origin) 
   const YAML::Node command = take(node, "command");
   const YAML::Node disturbances = take(node, "disturbances");
   const YAML::Node faults = take(node, "sensor_faults");
+  const YAML::Node operator_events = take(node, "operator");
   try {
     ConfigReader r(node, "");
     r.read("name", o.scenario_name, {});
@@ -194,10 +224,13 @@ RunOptions scenarioFromYaml(const YAML::Node& input, const std::string& origin) 
     r.read("duration", o.duration, 0.1, 3600.0);
     readMismatch(r.child("mismatch"), o);
     readSensors(r.child("sensors"), o);
+    readCamera(r.child("camera"), o);
+    readOperatorEvents(operator_events, o, where);
+    o.camera_config.seed = o.seed;
     if (r.has("terrain")) {
       ConfigReader t = r.child("terrain");
       int seed = 1;
-      t.read("type", o.terrain.type, {"blocks", "boxes", "slippery"});
+      t.read("type", o.terrain.type, {"blocks", "boxes", "slippery", "stairs", "ramp", "course"});
       t.read("seed", seed, 0, 1000000);
       t.read("start", o.terrain.start, 0.0, 20.0);
       t.read("length", o.terrain.length, 0.1, 50.0);
@@ -205,6 +238,12 @@ RunOptions scenarioFromYaml(const YAML::Node& input, const std::string& origin) 
       t.read("count", o.terrain.count, 0, 500);
       t.read("max_height", o.terrain.max_height, 0.01, 0.2);
       t.read("friction", o.terrain.friction, 0.01, 2.0);
+      t.read("rise", o.terrain.rise, 0.02, 0.2);
+      t.read("tread", o.terrain.tread, 0.2, 2.0);
+      t.read("steps", o.terrain.steps, 1, 20);
+      t.read("landing", o.terrain.landing, 0.3, 20.0);
+      t.read("ramp_slope", o.terrain.ramp_slope, 0.02, 0.5);
+      t.read("jitter", o.terrain.jitter);
       t.rejectUnknownKeys();
       o.terrain.seed = static_cast<unsigned>(seed);
     }

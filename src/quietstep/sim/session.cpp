@@ -52,6 +52,20 @@ void validateOptions(const RunOptions& o) {
     throw std::runtime_error("run: --command-delay must be in [0, 0.1] s");
   if (!(o.fall_height >= 0.0 && o.fall_height < 0.3)) throw std::runtime_error("run: fall_height must be in [0, 0.3) m");
   if (!(o.fall_tilt > 0.0 && o.fall_tilt <= 3.2)) throw std::runtime_error("run: fall_tilt must be in (0, 3.2] rad");
+  for (size_t i = 0; i < o.operator_events.size(); ++i) {
+    const OperatorEvent& e = o.operator_events[i];
+    if (e.command != "go" && e.command != "stop")
+      throw std::runtime_error("run: operator event command must be go or stop, not '" + e.command + "'");
+    if (!(e.time >= 0.0) || (i > 0 && e.time < o.operator_events[i - 1].time))
+      throw std::runtime_error("run: operator event times must be >= 0 s and in order");
+  }
+  if (o.camera) {
+    try {
+      o.camera_config.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("run: camera: ") + e.what());
+    }
+  }
   try {
     validateCommandProfile(o.command_profile);
     if (o.leash.enabled) validateHandlerLeash(o.leash);
@@ -135,6 +149,7 @@ Session::Session(const RunOptions& o) : options_(o) {
   controller_ = std::make_unique<control::LocomotionController>(
       config_, model_, makeEstimator(o, config_, *model_, *robot_), control::makeMpcRunner(o.controller, config_, o.realtime));
   addDisturbances();
+  if (o.camera) camera_ = std::make_unique<perception::DepthCamera>(robot_->mujocoModel(), o.camera_config);
 }
 
 Session::~Session() = default;
@@ -183,14 +198,29 @@ void Session::tick(const planning::VelocityCommand& command) {
   const double t = sensors_.time;
   if (t >= timeline_.start_request) controller_->requestStart();
   if (options_.walk && t >= timeline_.walk_start) {
-    controller_->requestWalk(true);
+    if (!walk_requested_) controller_->requestWalk(true);
+    walk_requested_ = true;
     controller_->setVelocityTarget(command);
   }
+  applyOperatorEvents(t);
   command_ = controller_->tick(sensors_);
+  // The frame is taken at the sample (the physics has not stepped yet) and fused at this tick's estimate.
+  if (camera_ && t >= next_frame_time_) {
+    controller_->addDepthFrame(camera_->capture(robot_->mujocoData(), t), camera_->mount());
+    next_frame_time_ = t + 1.0 / camera_->config().rate - 1e-9;
+  }
   robot_->write(command_);
   robot_->step(config_.control_dt);
   truth_ = robot_->groundTruth();
   have_truth_ = true;
+}
+
+void Session::applyOperatorEvents(double t) {
+  const std::vector<OperatorEvent>& events = options_.operator_events;
+  for (; next_event_ < events.size() && t >= timeline_.walk_start + events[next_event_].time; ++next_event_) {
+    if (events[next_event_].command == "go") controller_->operatorGo();
+    if (events[next_event_].command == "stop") controller_->operatorStop();
+  }
 }
 
 std::string Session::fallReason() const {

@@ -44,6 +44,7 @@ class Session {
   double steadyStart() const;
 
  private:
+  void applyOperatorEvents(double t);
   void addDisturbances();
 
   RunOptions options_;
@@ -52,6 +53,10 @@ class Session {
   std::unique_ptr<robot::MujocoRobot> robot_;
   std::shared_ptr<model::RobotModel> model_;
   std::unique_ptr<control::LocomotionController> controller_;
+  std::unique_ptr<perception::DepthCamera> camera_;
+  double next_frame_time_ = 0.0;
+  size_t next_event_ = 0;  // operator events are sorted by time
+  bool walk_requested_ = false;
   SensorData sensors_;
   robot::GroundTruth truth_at_sample_, truth_;
   bool have_truth_ = false;  // truth_ holds the state after the last tick

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "quietstep/perception/depth_camera.h"
+
 #include "quietstep/robot/mujoco_robot.h"
 #include "quietstep/sim/disturbances.h"
 #include "quietstep/sim/terrain.h"
@@ -13,6 +15,11 @@
 #include "quietstep/sim/run_summary.h"
 
 namespace quietstep::sim {
+
+struct OperatorEvent {
+  double time = 0.0;    // s since walking starts
+  std::string command;  // "go" | "stop"
+};
 
 struct RunOptions {
   std::string controller = "cmpc";
@@ -52,6 +59,12 @@ struct RunOptions {
   // What counts as a fall (the trunk origin's height, roll or pitch).
   double fall_height = 0.15;         // m
   double fall_tilt = 1.0;            // rad
+  // Perception: a simulated D435 (perception/depth_camera.h) feeding the controller's map at its
+  // rate; the controller uses it when its profile has terrain.perception on.
+  bool camera = false;
+  perception::DepthCameraConfig camera_config;
+  // The handler's cues at times since walking starts ("go", "stop"), e.g. at a guide-dog pause.
+  std::vector<OperatorEvent> operator_events;
   std::string scenario_name;         // for the summary
   std::string output_dir;            // "" = write nothing
   std::string video_path;            // "" = no video; else an MP4 rendered off-screen (viz/video_recorder.h)

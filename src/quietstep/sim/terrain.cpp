@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "quietstep/common/paths.h"
+#include "quietstep/common/types.h"
 
 namespace quietstep::sim {
 
@@ -94,11 +95,66 @@ void writeSlipperyPatch(std::ostream& out, const TerrainSpec& s, Sampler& r) {
       << " priority=\"2\" friction=\"" << s.friction << " 0.005 0.0001\"/>\n";
 }
 
+bool isStairType(const std::string& type) { return type == "stairs" || type == "ramp" || type == "course"; }
+
+void writeBox(std::ostream& out, const std::string& name, double x, double z, double hx, double hy, double hz,
+              double pitch) {
+  out << "      <geom name=\"" << name << "\" type=\"box\" size=\"" << hx << " " << hy << " " << hz << "\" pos=\"" << x
+      << " 0 " << z << "\" euler=\"0 " << pitch << " 0\" rgba=\"0.72 0.66 0.55 1\" contype=\"1\" conaffinity=\"2\""
+      << " friction=\"1.0 0.005 0.0001\"/>\n";
+}
+
+// A plate whose top surface runs from (x0, z0) to (x0 + run, z1) in the structure's frame.
+void writeRamp(std::ostream& out, const std::string& name, double x0, double z0, double run, double z1, double hy) {
+  constexpr double kThickness = 0.04;
+  const double pitch = -std::atan2(z1 - z0, run), length = std::hypot(run, z1 - z0);
+  const Vec3 top_centre(x0 + run / 2, 0.0, (z0 + z1) / 2);
+  const Vec3 normal(std::sin(pitch), 0.0, std::cos(pitch));  // the box's z axis: the surface normal
+  const Vec3 centre = top_centre - 0.5 * kThickness * normal;
+  writeBox(out, name, centre.x(), centre.z(), length / 2, hy, kThickness / 2, pitch);
+}
+
+// Steps up (risers at x = 0, tread, 2 tread, ...), the top landing, and for the course a ramp down.
+void writeStairs(std::ostream& out, const TerrainSpec& spec, const StairGeometry& g) {
+  out << "    <body name=\"stairs\" pos=\"" << g.start << " " << g.lateral << " 0\" euler=\"0 0 " << g.yaw << "\">\n";
+  const double height = g.steps * g.rise, hy = spec.width / 2;
+  double x = 0.0;
+  if (spec.type == "ramp") {
+    const double run = height / std::tan(g.ramp_slope);
+    writeRamp(out, "ramp_up", 0.0, 0.0, run, height, hy);
+    x = run;
+  } else {
+    for (int i = 0; i < g.steps - 1; ++i, x += g.tread) {
+      const double h = (i + 1) * g.rise;
+      writeBox(out, "step" + std::to_string(i), x + g.tread / 2, h / 2, g.tread / 2, hy, h / 2, 0.0);
+    }
+  }
+  writeBox(out, "landing", x + g.landing / 2, height / 2, g.landing / 2, hy, height / 2, 0.0);
+  x += g.landing;
+  if (spec.type != "stairs") writeRamp(out, "ramp_down", x, height, height / std::tan(g.ramp_slope), 0.0, hy);
+  out << "    </body>\n";
+}
+
 }  // namespace
 
+StairGeometry stairGeometry(const TerrainSpec& spec) {
+  if (!isStairType(spec.type)) throw std::invalid_argument("stairGeometry: terrain.type '" + spec.type + "' has no stairs");
+  StairGeometry g{spec.start, spec.rise, spec.tread, spec.landing, spec.ramp_slope, spec.steps, 0.0, 0.0};
+  if (spec.jitter) {
+    Sampler r{std::mt19937(spec.seed)};
+    g.rise += r.uniform(-0.01, 0.01);
+    g.tread += r.uniform(-0.05, 0.05);
+    g.start += r.uniform(-0.1, 0.1);
+    g.lateral = r.uniform(-0.05, 0.05);
+    g.yaw = r.uniform(-3.0, 3.0) * M_PI / 180.0;
+  }
+  return g;
+}
+
 void validateTerrain(const TerrainSpec& s) {
-  if (s.type != "blocks" && s.type != "boxes" && s.type != "slippery")
-    throw std::invalid_argument("terrain.type must be blocks, boxes or slippery, not '" + s.type + "'");
+  if (s.type != "blocks" && s.type != "boxes" && s.type != "slippery" && !isStairType(s.type))
+    throw std::invalid_argument("terrain.type must be blocks, boxes, slippery, stairs, ramp or course, not '" + s.type +
+                                "'");
   auto check = [](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(std::string("terrain.") + what);
   };
@@ -108,6 +164,11 @@ void validateTerrain(const TerrainSpec& s) {
   check(s.count >= 0 && s.count <= 500, "count must be in [0, 500]");
   check(s.max_height >= 0.01 && s.max_height <= 0.2, "max_height must be in [0.01, 0.2] m");
   check(s.friction > 0.0 && s.friction <= 2.0, "friction must be in (0, 2]");
+  check(s.rise >= 0.02 && s.rise <= 0.2, "rise must be in [0.02, 0.2] m");
+  check(s.tread >= 0.2 && s.tread <= 2.0, "tread must be in [0.2, 2] m");
+  check(s.steps >= 1 && s.steps <= 20, "steps must be in [1, 20]");
+  check(s.landing >= 0.3 && s.landing <= 20.0, "landing must be in [0.3, 20] m");
+  check(s.ramp_slope >= 0.02 && s.ramp_slope <= 0.5, "ramp_slope must be in [0.02, 0.5] rad");
 }
 
 std::string writeTerrainScene(const TerrainSpec& spec, const std::string& scene_path) {
@@ -127,6 +188,7 @@ std::string writeTerrainScene(const TerrainSpec& spec, const std::string& scene_
   std::string extra_qpos;  // the boxes' free joints, after the robot's
   if (spec.type == "boxes") writeBoxes(out, spec, r, extra_qpos);
   if (spec.type == "slippery") writeSlipperyPatch(out, spec, r);
+  if (isStairType(spec.type)) writeStairs(out, spec, stairGeometry(spec));
   out << "  </worldbody>\n  <keyframe>\n";
   for (const auto& [name, qpos] : robot.keys)
     out << "    <key name=\"" << name << "\" qpos=\"" << qpos << extra_qpos << "\"/>\n";

@@ -117,6 +117,29 @@ std::uint32_t crc32Words(const std::uint8_t* data, std::size_t num_words);
 // Which CRC forms a decoder accepts.
 enum class CrcAccept { kPlain, kObfuscated, kEither };
 
+// What the codec checks, in this order (the first failure is returned):
+//   decoders: size (kWrongSize), head FE EF (kBadHead), level flag 0xFF (kBadLevelFlag), CRC over the
+//   first size/4 - 1 words in the accepted form(s) (kBadCrc), then the values below.
+//   Encoders check the same values (a level flag other than 0xFF is kBadLevelFlag), so whatever one
+//   side encodes the other decodes; on refusal `out` is untouched.
+// Values, LowCmd, all 20 slots: q, dq, tau, kp, kd finite (kNonFinite; PosStopF / VelStopF are finite);
+//   mode servo or damping, |tau| < 128, kp in [0, 1024), kd in [0, 2048) (kOutOfRange).
+// Values, LowState: every float (IMU, all 20 motor slots) finite (kNonFinite); then (kOutOfRange)
+//   | |quaternion| - 1 | <= kQuaternionNormTolerance, |gyroscope| <= kMaxAbsGyro, |accelerometer| <=
+//   kMaxAbsAccel, |rpy| <= kMaxAbsRpy (each component); on motors 0..11 |q| <= kMaxAbsJointAngle and
+//   |dq| <= kMaxAbsJointSpeed; on all slots tau_est, ddq, ddq_raw must fit their int16 (|tau_est| < 128)
+//   and cell voltages their byte (mv / 32 <= 255). The bounds are what no Go1 can report, far outside
+//   its sensors' ranges: plausibility (joint limits, the IMU's range) is SensorCheck's job. Fields the
+//   controller does not act on (modes, temperatures, BMS, foot force, raw values) are not range-checked,
+//   so a quirk there cannot starve the controller of state. A non-finite value anywhere is reported
+//   before an out-of-range one. The motor slots' reserve bytes are written as zero and not read.
+inline constexpr double kQuaternionNormTolerance = 0.1;
+inline constexpr float kMaxAbsGyro = 100.0f;        // rad/s, ~3x the IMU's +-2000 deg/s range
+inline constexpr float kMaxAbsAccel = 500.0f;       // m/s^2, ~3x the IMU's +-16 g range
+inline constexpr float kMaxAbsRpy = 3.1516f;        // rad, pi + 0.01
+inline constexpr float kMaxAbsJointAngle = 10.0f;   // rad; every joint's travel lies within +-4.6 rad
+inline constexpr float kMaxAbsJointSpeed = 200.0f;  // rad/s, ~7x the fastest motor's no-load speed
+
 // Controller side. encodeLowCmd fills `out` (CRC included) or returns why it cannot.
 PacketError encodeLowCmd(const LowCmdPacket& packet, CrcForm crc, LowCmdBytes& out);
 // Decodes one datagram of `size` bytes; `out` is written only on kNone.

@@ -1,0 +1,71 @@
+#pragma once
+// The guide-dog stair behaviour (the paper's "Stair climbing"; trained guide dogs do the same):
+//
+//   walking --(a step ahead within approach_distance)--> approach (slow)
+//   approach --(a front foot lands on the first step)--> pause_at_step: stop; the handler feels
+//       the harness tilt with both front feet up and the rear feet on the ground
+//   pause_at_step --(the handler's "go")--> climb (slow, the stair gains)
+//   climb --(all four feet on the top landing, a descent ahead within top_stop_distance)--> pause_at_top
+//   pause_at_top --("go")--> descend (slow) --(all four feet back on level ground)--> walking
+//
+// Pure logic on what the controller observes (foot ground heights, the map's height profile ahead);
+// it answers with a speed limit, whether to stop, and whether the stair gains apply.
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "quietstep/common/legs.h"
+
+namespace quietstep::behavior {
+
+enum class StairPhase { kWalking, kApproach, kPauseAtStep, kClimb, kPauseAtTop, kDescend };
+std::string_view toString(StairPhase phase);
+
+struct StairGuideConfig {
+  double approach_distance = 1.0;   // m from the front feet: slow down when a step is this close
+  double approach_speed = 0.35;     // m/s, while approaching the first step
+  double climb_speed = 0.35;        // m/s on the stairs
+  double descend_speed = 0.35;      // m/s down the ramp
+  double min_rise = 0.05;           // m, ground this much above the floor counts as a step
+  double min_drop = 0.03;           // m, ground this much below the landing counts as a descent
+  double top_stop_distance = 0.45;  // m, stop on the landing when a descent starts this close ahead
+  double level_tolerance = 0.03;    // m, four feet within this of each other stand on one level
+};
+// Throws std::invalid_argument naming the first bad field.
+void validate(const StairGuideConfig& config);
+
+// What the controller sees this tick.
+struct StairObservation {
+  std::array<double, kNumLegs> ground_height{};  // m, under each foot (stance foothold or planned touchdown)
+  std::array<bool, kNumLegs> stance{};
+  bool standing = false;  // the robot stands (every foot down after a stop)
+  // Ground heights ahead of the front feet along the heading, every profile_spacing m (nullopt: unknown).
+  std::vector<std::optional<double>> profile;
+  double profile_spacing = 0.05;
+  bool go = false;  // the handler said "go" since the last update
+};
+
+struct StairDecision {
+  double max_speed = 1e9;     // m/s limit on the forward command
+  bool stop = false;          // stand still (pause)
+  bool stair_gains = false;   // use the stair profile's joint gains
+};
+
+class StairGuide {
+ public:
+  explicit StairGuide(StairGuideConfig config = {});
+  StairDecision update(const StairObservation& obs);
+  StairPhase phase() const { return phase_; }
+  // Ground level the robot walked on before the stairs.
+  double floorHeight() const { return floor_; }
+
+ private:
+  std::optional<double> distanceToRise(const StairObservation& obs, double front) const;
+  std::optional<double> distanceToDrop(const StairObservation& obs, double front) const;
+  StairGuideConfig config_;
+  StairPhase phase_ = StairPhase::kWalking;
+  double floor_ = 0.0;
+  bool floor_known_ = false;
+};
+
+}  // namespace quietstep::behavior
