@@ -106,7 +106,10 @@ class OperatorInput::Impl {
       if (n == 0) return;
       if (::poll(fds, n, kPollMs) <= 0) continue;
       if (fd_ >= 0 && (fds[0].revents & POLLIN)) serveSocket();
-      if (keyboard_ && (fds[n - 1].revents & POLLIN)) readKeys();
+      if (!keyboard_) continue;
+      const short keys = fds[n - 1].revents;
+      if (keys & POLLIN) readKeys();
+      else if (keys & (POLLHUP | POLLERR | POLLNVAL)) keyboard_ = false;  // the terminal went away
     }
   }
 
@@ -136,6 +139,7 @@ class OperatorInput::Impl {
   void readKeys() {
     char keys[64];
     const ssize_t n = ::read(STDIN_FILENO, keys, sizeof keys);
+    if (n == 0) keyboard_ = false;  // end of input
     for (ssize_t i = 0; i < n; ++i) {
       const std::optional<std::string> line = keyLine(keys[i]);
       if (!line) continue;

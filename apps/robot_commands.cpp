@@ -79,7 +79,8 @@ int runEmulator(EmulateOptions o) {
               static_cast<unsigned long long>(s.state_link.corrupted),
               static_cast<unsigned long long>(s.state_link.reordered));
   std::printf("  commands        %llu received, %llu accepted, refused: %s\n",
-              static_cast<unsigned long long>(s.commands_received), static_cast<unsigned long long>(s.commands.accepted),
+              static_cast<unsigned long long>(s.commands_received),
+              static_cast<unsigned long long>(s.commands.accepted),
               refusedText(s.commands).c_str());
   std::printf("  loop            %llu cycles, %llu overruns, lateness p99 %.3f ms, max %.3f ms\n",
               static_cast<unsigned long long>(s.loop.cycles), static_cast<unsigned long long>(s.loop.overruns),
@@ -102,7 +103,8 @@ void addEmulateOptions(CLI::App& app, RobotCommands& r) {
   e->add_option("--drop", c.faults.drop, "Probability a datagram is lost (both directions)")->capture_default_str();
   e->add_option("--delay", c.faults.delay, "Extra latency of every datagram, s")->capture_default_str();
   e->add_option("--jitter", c.faults.jitter, "Further latency, uniform in [0, jitter] s")->capture_default_str();
-  e->add_option("--reorder", c.faults.reorder, "Probability a datagram is held back 1.5 cycles (the next one overtakes it)")
+  e->add_option("--reorder", c.faults.reorder,
+                "Probability a datagram is held back 1.5 cycles (the next one overtakes it)")
       ->capture_default_str();
   e->add_option("--corrupt", c.faults.corrupt, "Probability one byte of a datagram is changed")->capture_default_str();
   e->add_option("--stop-after", c.stop_after,

@@ -151,7 +151,8 @@ mpc::MpcRunnerConfig realtimeRunnerConfig(const RobotOptions& o, const control::
   runner.schedule = fixed_rate ? mpc::MpcSchedule::kFixedRate : mpc::MpcSchedule::kAsFastAsPossible;
   runner.update_period = config.mpc.dt;
   runner.latency = config.mpc.latency;
-  runner.latency_model = config.mpc.latency_model == "measured" ? mpc::LatencyModel::kMeasured : mpc::LatencyModel::kFixed;
+  runner.latency_model =
+      config.mpc.latency_model == "measured" ? mpc::LatencyModel::kMeasured : mpc::LatencyModel::kFixed;
   runner.realtime = true;
   runner.thread_priority = o.mpc_priority;
   runner.thread_cpu = o.mpc_cpu;
@@ -379,8 +380,10 @@ class RobotRun {
     const LoopTimingStats l = loop_.stats();
     const std::vector<double> solves = controller_->mpcRunner().solveTimes();
     std::printf("quietstep robot: ended (%s) after %.1f s\n", end_reason_.c_str(), wall_time_);
-    if (trip_) std::printf("  trip            %s at %.3f s: %s\n", trip_->cause.c_str(), trip_->time, trip_->detail.c_str());
-    else std::printf("  trip            none\n");
+    if (trip_)
+      std::printf("  trip            %s at %.3f s: %s\n", trip_->cause.c_str(), trip_->time, trip_->detail.c_str());
+    else
+      std::printf("  trip            none\n");
     std::printf("  states          %llu accepted, refused: %s; %llu lost, %llu reordered, %llu duplicates\n",
                 static_cast<unsigned long long>(p.packets.accepted), refusedText(p.packets).c_str(),
                 static_cast<unsigned long long>(p.lost), static_cast<unsigned long long>(p.reordered),
@@ -420,8 +423,8 @@ class RobotRun {
     if (trip_)
       s << "{\"cause\": " << quoted(trip_->cause) << ", \"detail\": " << quoted(trip_->detail)
         << ", \"time_s\": " << number(trip_->time) << ", \"monotonic_s\": " << number(trip_->monotonic) << "}";
-    s << "],\n  \"packets\": {\"accepted\": " << p.packets.accepted << ", \"refused_total\": " << p.packets.refusedTotal()
-      << ", \"refused\": {";
+    s << "],\n  \"packets\": {\"accepted\": " << p.packets.accepted
+      << ", \"refused_total\": " << p.packets.refusedTotal() << ", \"refused\": {";
     for (int e = 1; e < static_cast<int>(p.packets.refused.size()); ++e)
       s << (e == 1 ? "" : ", ") << quoted(std::string(rg::toString(static_cast<rg::PacketError>(e)))) << ": "
         << p.packets.refused[e];

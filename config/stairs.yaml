@@ -24,6 +24,14 @@ terrain:
   perception: true
   stair_guide: true
   search_radius: 0.10
-  guide: {approach_distance: 1.0, approach_speed: 0.35, climb_speed: 0.35, descend_speed: 0.35}
+  guide: {approach_distance: 1.0, approach_speed: 0.35, climb_speed: 0.2, descend_speed: 0.2}
+  # On the stairs a four-beat walk (three feet down): the trot rolled over its diagonal with the
+  # body pitched up on the first step in simulation.
+  stair_gait: {type: walk, swing_time: 0.25}
+  # On the stairs every stance foot keeps at least 10 N in the MPC: unloaded, a front foot near a
+  # nosing slid off it when the first rear foot lifted.
+  stair_min_normal_force: 10
   stair_stance_gains: {kp: [10, 10, 10], kd: [2, 1, 1]}
   stair_swing_gains: {kp: [10, 10, 10], kd: [2, 1, 1]}
+# Two feet on the second step and two on the floor are 26 cm apart; power peaks on a step up.
+safety: {max_foot_height_spread: 0.4, power_limit: 1000}

@@ -110,6 +110,68 @@ TEST_F(FootstepPlannerTest, EarlyTouchdownBecomesStanceOnlyLateInTheSwing) {
   EXPECT_TRUE(planner_.target(Leg::FL).stance);
 }
 
+// A stop request: feet down stay down, the swinging pair lands and stays; halted once all are down,
+// and the MPC horizon sees every foot in stance from its touchdown on.
+TEST_F(FootstepPlannerTest, HaltPlantsEveryFootAndStopsTheGait) {
+  auto feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  planner_.update(0.01, feet, Vec4::Zero(), movingBody(0.0));
+  planner_.requestHalt();
+  EXPECT_FALSE(planner_.halted());
+  gait::ContactTable contacts;
+  std::vector<std::array<Vec3, kNumLegs>> horizon;
+  planner_.predictHorizon(0.01, 20, 0.025, movingBody(0.0), contacts, horizon);
+  for (int k = 0; k < 20; ++k) {
+    EXPECT_TRUE(contacts[k][legIndex(Leg::FR)]);
+    EXPECT_TRUE(contacts[k][legIndex(Leg::RL)]);
+    // FL and RR swing until t = 0.25 (0.24 s from now), then stay down.
+    EXPECT_EQ(contacts[k][legIndex(Leg::FL)], (k + 0.5) * 0.025 >= 0.24 - 1e-9) << k;
+  }
+  for (double t = 0.012; t < 1.0; t += 0.002) planner_.update(t, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_TRUE(planner_.halted());
+  for (Leg leg : kAllLegs) EXPECT_TRUE(planner_.target(leg).stance) << legName(leg);
+  planner_.setGait(gait::GaitSchedule::trot(0.25, 0.25), 1.0, feet);
+  EXPECT_FALSE(planner_.halting());
+}
+
+// A terrain that is a 13 cm step at x = 0.3 (the tread from x = 0.3 on).
+class StepTerrain final : public FootholdTerrain {
+ public:
+  Vec3 landing(Leg, const Vec3& n) const override { return Vec3(n.x(), n.y(), n.x() >= 0.3 ? 0.13 : 0.0); }
+  double highestGroundBetween(const Vec3& a, const Vec3& b) const override {
+    return std::max(a.x(), b.x()) >= 0.3 ? 0.13 : 0.0;
+  }
+};
+
+// On terrain the touchdown height, the ground under each foot and the swing apex follow the map.
+TEST_F(FootstepPlannerTest, TerrainSetsTouchdownHeightGroundAndApex) {
+  StepTerrain terrain;
+  planner_.setTerrain(&terrain);
+  std::array<Vec3, kNumLegs> feet = nominalFeet();
+  for (Leg leg : kAllLegs) feet[legIndex(leg)].x() += 0.15;  // front feet at 0.34: on the step
+  for (Leg leg : {Leg::FR, Leg::FL}) feet[legIndex(leg)].z() = 0.15;
+  planner_.reset(0.0, feet);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FR), 0.13, 1e-12);
+  EXPECT_NEAR(planner_.groundHeight(Leg::RR), 0.0, 1e-12);
+  BodyMotion body = movingBody(0.0);
+  body.position_world.x() = 0.15;
+  planner_.update(0.01, feet, Vec4::Zero(), body);
+  // FL swings on the step: its touchdown is on the tread, 13 cm + foot radius high.
+  EXPECT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), 0.15, 1e-12);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.13, 1e-12);
+  // RR swings on the floor: touchdown at the floor.
+  EXPECT_NEAR(planner_.target(Leg::RR).touchdown_world.z(), 0.02, 1e-12);
+  planner_.update(0.35 * 0.25, feet, Vec4::Zero(), body);
+  // FL's apex would be 8 cm above the tread's foot-centre height (0.23), but the hip (0.30 high)
+  // caps it at 0.30 - 0.18 = 0.12, below the tread; the minimum clearance keeps it 3 cm above (0.18).
+  EXPECT_NEAR(planner_.target(Leg::FL).position_world.z(), 0.15 + 0.03, 1e-9);
+  body.position_world.z() = 0.45;  // a higher body: the apex is 8 cm above the tread
+  planner_.reset(0.0, feet);
+  planner_.update(0.01, feet, Vec4::Zero(), body);
+  planner_.update(0.35 * 0.25, feet, Vec4::Zero(), body);
+  EXPECT_NEAR(planner_.target(Leg::FL).position_world.z(), 0.15 + 0.08, 1e-9);
+}
+
 TEST(MpcProblemBuilder, ConvertsTrunkReferencesToTheComAndFeetToContactPoints) {
   FootstepPlanner planner(gait::GaitSchedule::stand(), planning::SwingParams{}, footholds());
   const auto feet = nominalFeet();

@@ -7,7 +7,9 @@
 // 1.0 m/s for 10 s without falling (the emulator's ground truth); then the emulator stops
 // sending and the controller enters damping within its watchdog time (the two summaries'
 // CLOCK_MONOTONIC stamps). Both processes are always killed at the end (RAII, and
-// PR_SET_PDEATHSIG if this test process dies); every wait has a hard timeout.
+// PR_SET_PDEATHSIG if this test process dies); every wait has a hard timeout. The loops run
+// under SCHED_FIFO when permitted; a run whose link stalled before the planned stop (an
+// overloaded machine) is repeated once, with the first run's output printed.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -462,11 +464,31 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
 constexpr double kStopAfter = 16.0;  // s after the first command: stand-up, 2.5 s to go, ramp, > 10 s walking
 constexpr double kRobotDuration = 16.5;
 
-TEST(Go1EndToEnd, WalksTenSecondsOverALossyLinkThenTheWatchdogDamps) {
-  const fs::path dir = scratchDir("go1-e2e");
+// One run of the two processes: their exit codes, outputs and summaries, and the command
+// socket's replies.
+struct WalkRun {
+  std::optional<int> robot_exit, emulator_exit;
+  std::string robot_output, emulator_output;
+  std::string status_reply, bad_reply, speed_reply;
+  YAML::Node emu, ctl;  // null when a summary is missing
+  double wall_s = 0.0;
+
+  // The controller tripped on comm_lost while the emulator was still sending: the link stalled
+  // (an overloaded machine without real-time priority), not what the test is about.
+  bool linkStalled() const {
+    if (!emu || !ctl || ctl["trips"].size() != 1 || ctl["trips"][0]["cause"].as<std::string>() != "comm_lost")
+      return false;
+    const double stop = emu["stop_sending_monotonic_s"].as<double>();
+    return stop < 0.0 || ctl["trips"][0]["monotonic_s"].as<double>() < stop;
+  }
+};
+
+YAML::Node loadIfPresent(const fs::path& path) { return fs::exists(path) ? YAML::LoadFile(path.string()) : YAML::Node(); }
+
+WalkRun runWalk(const fs::path& dir) {
+  fs::create_directories(dir);
   const std::uint16_t robot_port = freeUdpPort(), controller_port = freeUdpPort(), command_port = freeUdpPort();
   const auto wall_start = std::chrono::steady_clock::now();
-  std::printf("real-time priority: %s\n", realtimePermitted() ? "SCHED_FIFO" : "not permitted, normal scheduling");
   CliProcess emulator(concat({"emulate-go1", "--port", std::to_string(robot_port), "--controller-port",
                               std::to_string(controller_port), "--duration", "60", "--drop", "0.05", "--jitter",
                               "0.002", "--stop-after", std::to_string(kStopAfter), "--seed", "7", "--out",
@@ -479,30 +501,47 @@ TEST(Go1EndToEnd, WalksTenSecondsOverALossyLinkThenTheWatchdogDamps) {
                            "--duration", std::to_string(kRobotDuration), "--out", (dir / "robot").string()},
                           realtimeOptions(true)),
                    dir / "robot.txt");
-
+  WalkRun run;
   // The operator socket answers while the robot runs.
-  std::string status;
-  for (int attempt = 0; attempt < 30 && status.rfind("ok mode", 0) != 0; ++attempt) {
-    status = ask(command_port, "status");
-    if (status.rfind("ok mode", 0) != 0) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  for (int attempt = 0; attempt < 30 && run.status_reply.rfind("ok mode", 0) != 0; ++attempt) {
+    run.status_reply = ask(command_port, "status");
+    if (run.status_reply.rfind("ok mode", 0) != 0) std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  EXPECT_EQ(status.rfind("ok mode", 0), 0u) << status;
-  EXPECT_EQ(ask(command_port, "jump").rfind("error: unknown command 'jump'", 0), 0u);
-  EXPECT_EQ(ask(command_port, "speed 1.0"), "ok");
+  run.bad_reply = ask(command_port, "jump");
+  run.speed_reply = ask(command_port, "speed 1.0");
 
-  const std::optional<int> robot_exit = robot.wait(kRobotDuration + 20.0);
+  run.robot_exit = robot.wait(kRobotDuration + 20.0);
   emulator.signal(SIGTERM);
-  const std::optional<int> emulator_exit = emulator.wait(10.0);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  std::printf("end-to-end wall time %.1f s\n", wall);
-  ASSERT_TRUE(robot_exit.has_value()) << "robot did not exit in time\n" << robot.output();
-  ASSERT_TRUE(emulator_exit.has_value()) << "emulator did not exit in time\n" << emulator.output();
-  EXPECT_EQ(*robot_exit, 2) << robot.output();  // 2: it tripped (the watchdog, as intended)
-  EXPECT_EQ(*emulator_exit, 0) << emulator.output();
-  std::printf("--- robot\n%s--- emulator\n%s", robot.output().c_str(), emulator.output().c_str());
+  run.emulator_exit = emulator.wait(10.0);
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  run.robot_output = robot.output();
+  run.emulator_output = emulator.output();
+  run.emu = loadIfPresent(dir / "emulator" / "summary.json");
+  run.ctl = loadIfPresent(dir / "robot" / "summary.json");
+  return run;
+}
 
-  const YAML::Node emu = YAML::LoadFile((dir / "emulator" / "summary.json").string());
-  const YAML::Node ctl = YAML::LoadFile((dir / "robot" / "summary.json").string());
+TEST(Go1EndToEnd, WalksTenSecondsOverALossyLinkThenTheWatchdogDamps) {
+  const fs::path dir = scratchDir("go1-e2e");
+  std::printf("real-time priority: %s\n", realtimePermitted() ? "SCHED_FIFO" : "not permitted, normal scheduling");
+  WalkRun run = runWalk(dir / "run1");
+  if (run.linkStalled()) {  // one retry, said out loud; a second stall fails below
+    std::printf("the link stalled (the emulator's worst wake-up delay %.1f ms): running again\n%s",
+                1e3 * run.emu["loop"]["lateness_max_s"].as<double>(), run.robot_output.c_str());
+    run = runWalk(dir / "run2");
+  }
+  std::printf("end-to-end wall time %.1f s\n--- robot\n%s--- emulator\n%s", run.wall_s, run.robot_output.c_str(),
+              run.emulator_output.c_str());
+  ASSERT_TRUE(run.robot_exit.has_value()) << "robot did not exit in time\n" << run.robot_output;
+  ASSERT_TRUE(run.emulator_exit.has_value()) << "emulator did not exit in time\n" << run.emulator_output;
+  EXPECT_EQ(*run.robot_exit, 2) << run.robot_output;  // 2: it tripped (the watchdog, as intended)
+  EXPECT_EQ(*run.emulator_exit, 0) << run.emulator_output;
+  EXPECT_EQ(run.status_reply.rfind("ok mode", 0), 0u) << run.status_reply;
+  EXPECT_EQ(run.bad_reply.rfind("error: unknown command 'jump'", 0), 0u) << run.bad_reply;
+  EXPECT_EQ(run.speed_reply, "ok");
+  ASSERT_TRUE(run.emu && run.ctl) << "a summary is missing";
+  const YAML::Node& emu = run.emu;
+  const YAML::Node& ctl = run.ctl;
 
   // Stood up and walked 10 s at 1.0 m/s without falling (ground truth).
   EXPECT_FALSE(emu["fell"].as<bool>()) << emu["fall_reason"].as<std::string>();
@@ -526,7 +565,7 @@ TEST(Go1EndToEnd, WalksTenSecondsOverALossyLinkThenTheWatchdogDamps) {
   // The watchdog: damping comm_timeout after the last state left the emulator, give or take
   // the loop's timing (the receive time is stamped at the next tick's read, the trip at the
   // tick after the timeout: two periods plus two worst-case wake-up delays).
-  ASSERT_EQ(ctl["trips"].size(), 1u) << robot.output();
+  ASSERT_EQ(ctl["trips"].size(), 1u) << run.robot_output;
   EXPECT_EQ(ctl["trips"][0]["cause"].as<std::string>(), "comm_lost");
   const double timeout = ctl["comm_timeout_s"].as<double>();
   const double period = ctl["loop"]["period_s"].as<double>();

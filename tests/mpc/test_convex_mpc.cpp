@@ -392,7 +392,7 @@ TEST(ConvexMpcCondense, ConstraintRowsArePyramidAndNormalLimit) {
   cmpc::ForceLayout layout;
   layout.build(gait::ContactTable{{true, false, false, false}});
   qp::DenseQp dense;
-  cmpc::buildForceConstraints(layout, 0.4, 150.0, dense);
+  cmpc::buildForceConstraints(layout, 0.4, 150.0, 0.0, dense);
   ASSERT_EQ(dense.A_in.rows(), cmpc::kRowsPerFoot);
   ASSERT_EQ(dense.A_in.cols(), 3);
   EXPECT_EQ(dense.A_eq.rows(), 0);

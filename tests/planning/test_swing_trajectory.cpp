@@ -227,5 +227,37 @@ TEST(SwingTrajectory, InvalidArgumentsThrow) {
   expectInvalid([&] { swing.position(kNaN); }, "t");
 }
 
+// Terrain clearance raises the apex; a ceiling caps it but keeps a minimum clearance; on a step up
+// x and y wait for step_up_delay; velocity and acceleration stay the derivatives of position.
+TEST(SwingTrajectoryTerrain, ClearanceCeilingAndStepUpDelay) {
+  SwingParams p;
+  p.step_up_delay = 0.15;
+  SwingTrajectory s(Vec3(0, 0, 0.02), Vec3(0.3, 0, 0.15), 0.25, p);
+  s.setClearance(0.17);
+  EXPECT_NEAR(s.position(0.35 * 0.25).z(), 0.17 + 0.08, 1e-12);
+  s.setCeiling(0.22, 0.03);
+  EXPECT_NEAR(s.position(0.35 * 0.25).z(), 0.22, 1e-12);
+  s.setCeiling(0.10, 0.03);  // below the terrain: the minimum clearance wins
+  EXPECT_NEAR(s.position(0.35 * 0.25).z(), 0.17 + 0.03, 1e-12);
+  // x waits for the first 15 % of the swing, then moves to the touchdown.
+  EXPECT_NEAR(s.position(0.1 * 0.25).x(), 0.0, 1e-12);
+  EXPECT_NEAR(s.position(0.25).x(), 0.3, 1e-12);
+  EXPECT_NEAR(s.position(0.25).z(), 0.15, 1e-12);
+  const double h = 1e-6;
+  for (double t : {0.02, 0.05, 0.1, 0.15, 0.2, 0.24}) {
+    const Vec3 fd_v = (s.position(t + h) - s.position(t - h)) / (2 * h);
+    const Vec3 fd_a = (s.velocity(t + h) - s.velocity(t - h)) / (2 * h);
+    EXPECT_LT((fd_v - s.velocity(t)).norm(), 1e-5) << t;
+    EXPECT_LT((fd_a - s.acceleration(t)).norm(), 1e-3) << t;
+  }
+  // A step down does not wait.
+  SwingTrajectory down(Vec3(0, 0, 0.15), Vec3(0.3, 0, 0.02), 0.25, p);
+  EXPECT_GT(down.position(0.1 * 0.25).x(), 0.0);
+  EXPECT_THROW(s.setClearance(std::nan("")), std::invalid_argument);
+  SwingParams bad;
+  bad.step_up_delay = 0.4;  // not shorter than lift_fraction
+  EXPECT_THROW(SwingTrajectory(Vec3::Zero(), Vec3::Zero(), 0.25, bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace quietstep::planning

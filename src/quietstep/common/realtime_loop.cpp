@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -120,6 +121,9 @@ void RealtimeLoop::record(double lateness_s) {
 
 void RealtimeLoop::run(const std::function<bool(std::uint64_t cycle)>& tick) {
   applyRealtime(config_);
+  // Normal-priority threads get 50 us of timer slack by default (wake-ups are batched); the
+  // loop wants its deadlines, not batching. SCHED_FIFO threads have none anyway.
+  prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
   stats_ = LoopTimingStats{};
   std::fill(lateness_histogram_.begin(), lateness_histogram_.end(), 0);
   const std::int64_t period_ns = std::max<std::int64_t>(1, std::llround(config_.period * 1e9));

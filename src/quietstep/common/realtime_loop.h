@@ -5,7 +5,8 @@
 // pinned to one CPU. A tick that runs past the next deadline is an overrun: the loop
 // then skips the deadlines already missed (it never calls tick in a burst to catch up)
 // and counts them. Lateness (wake-up time minus the deadline) goes into a fixed-size
-// histogram, so the percentiles cost no allocation per tick.
+// histogram, so the percentiles cost no allocation per tick. The loop's thread runs with
+// minimal timer slack (normal threads default to 50 us of wake-up batching).
 //
 //   RealtimeLoop loop({0.002, 80, 1});
 //   loop.run([&](std::uint64_t cycle) { ...; return keep_going; });

@@ -66,6 +66,8 @@ void readTerrain(ConfigReader r, TerrainConfig& t) {
   r.read("perception", t.perception);
   r.read("stair_guide", t.stair_guide);
   r.read("search_radius", t.search_radius, 0.01, 0.3);
+  r.read("min_edge_distance", t.min_edge_distance, 0.0, 0.1);
+  r.read("stair_min_normal_force", t.stair_min_normal_force, 0.0, 30.0);
   {
     ConfigReader g = r.child("guide");
     g.read("approach_distance", t.guide.approach_distance, 0.2, 3.0);
@@ -259,7 +261,8 @@ std::string echo(const ControllerConfig& c) {
     << c.swing_gains.kp.transpose().format(row) << ", kd: " << c.swing_gains.kd.transpose().format(row) << "}\n";
   const TerrainConfig& t = c.terrain;
   s << "terrain: {perception: " << (t.perception ? "true" : "false")
-    << ", stair_guide: " << (t.stair_guide ? "true" : "false") << ", search_radius: " << t.search_radius
+    << ", stair_guide: " << (t.stair_guide ? "true" : "false") << ", search_radius: " << t.search_radius << ", min_edge_distance: " << t.min_edge_distance
+    << ", stair_min_normal_force: " << t.stair_min_normal_force
     << ", guide: {approach_distance: " << t.guide.approach_distance << ", approach_speed: " << t.guide.approach_speed
     << ", climb_speed: " << t.guide.climb_speed << ", descend_speed: " << t.guide.descend_speed
     << ", min_rise: " << t.guide.min_rise << ", min_drop: " << t.guide.min_drop

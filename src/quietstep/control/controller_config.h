@@ -84,10 +84,14 @@ struct TerrainConfig {
   bool perception = false;      // fuse depth frames (LocomotionController::addDepthFrame) into a map
   bool stair_guide = false;     // pause at the first step and at the top; needs perception
   double search_radius = 0.10;  // m, foothold search around the nominal foothold
+  double min_edge_distance = 0.05;  // m, landings at least this far from a stair edge (foot radius + margin)
   behavior::StairGuideConfig guide;
   // The gait on the stairs and the ramp (climb and descend phases): a four-beat walk keeps three
   // feet down, so the support polygon stays under the body while one foot steps up.
   GaitConfig stair_gait{"walk", 0.25, 0.75};
+  // N per stance foot in the MPC on the stairs (mpc/mpc_problem.h): an unloaded front foot near a
+  // nosing slid off it when the first rear foot lifted (simulation).
+  double stair_min_normal_force = 10.0;
   JointGains stair_stance_gains{Vec3(10, 10, 10), Vec3(2, 1, 1)};
   JointGains stair_swing_gains{Vec3(10, 10, 10), Vec3(2, 1, 1)};
 };

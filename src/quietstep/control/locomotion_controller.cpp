@@ -94,7 +94,9 @@ LocomotionController::LocomotionController(ControllerConfig config, std::shared_
   if (config_.terrain.perception) {
     perception::FootholdSearchConfig search;
     search.search_radius = config_.terrain.search_radius;
-    map_terrain_ = std::make_unique<MapTerrain>(perception::ElevationMapConfig{}, search);
+    perception::ElevationMapConfig map;
+    map.min_edge_distance = config_.terrain.min_edge_distance;
+    map_terrain_ = std::make_unique<MapTerrain>(map, search);
     terrain_ = map_terrain_.get();
     footsteps_->setTerrain(terrain_);
   }
@@ -314,6 +316,7 @@ void LocomotionController::updateMpc(double t, const RobotState& state, const Bo
   in.params.inertia_body = inertia_body_;
   in.params.friction_coefficient = config_.mpc.friction_coefficient;
   in.params.max_normal_force = config_.mpc.max_normal_force;
+  in.params.min_normal_force = stair_decision_.stair_gains ? config_.terrain.stair_min_normal_force : 0.0;
   const mpc::MpcProblem problem = buildMpcProblem(in, *footsteps_, body);
   mpc_runner_->submit(problem);
   info_.mpc_updated = true;

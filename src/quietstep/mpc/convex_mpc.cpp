@@ -217,7 +217,7 @@ void condense(const LinearModel& model, const ForceLayout& layout, const Vec13& 
   buildGradient(model, layout, q_diag, qp);
 }
 
-void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, qp::DenseQp& dense) {
+void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, double f_min, qp::DenseQp& dense) {
   const int n = layout.numVariables();
   const int feet = n / 3;  // stance feet over the horizon; their columns are contiguous triplets
   dense.A_eq.resize(0, n);
@@ -225,7 +225,7 @@ void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, q
   dense.A_in.setZero(kRowsPerFoot * feet, n);
   dense.b_in.setZero(kRowsPerFoot * feet);
   const auto G = frictionPyramid(mu);
-  const auto h = frictionPyramidBound(f_max);
+  const auto h = frictionPyramidBound(f_max, mu, f_min);
   for (int j = 0; j < feet; ++j) {
     dense.A_in.block<kRowsPerFoot, 3>(kRowsPerFoot * j, 3 * j) = G;
     dense.b_in.segment<kRowsPerFoot>(kRowsPerFoot * j) = h;
@@ -298,7 +298,7 @@ MpcStatus ConvexMpc::Impl::solveForces() {
   }
   cmpc::condense(model, layout, q_diag, weights.force, condensed);
   cmpc::buildForceConstraints(layout, problem.params.friction_coefficient, problem.params.max_normal_force,
-                              condensed.dense);
+                              problem.params.min_normal_force, condensed.dense);
   const qp::QpStatus qp_status = solver.solve(condensed.dense, qp_solution);
   solution.qp_iterations = qp_solution.iterations;
   if (qp_status != qp::QpStatus::kSolved || qp_solution.x.size() != layout.numVariables() ||

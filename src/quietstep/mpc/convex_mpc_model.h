@@ -100,7 +100,7 @@ void condense(const LinearModel& model, const ForceLayout& layout, const Vec13& 
 // own: a redundant row would only add degeneracy to the dual active-set method.
 inline constexpr int kRowsPerFoot = kPyramidRows;
 // Also sets the (empty) equality rows.
-void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, qp::DenseQp& dense);
+void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, double f_min, qp::DenseQp& dense);
 
 // The state weights as the 13-diagonal of Q (0 on the constant state).
 Vec13 stateWeightDiagonal(const ConvexMpcWeights& weights);

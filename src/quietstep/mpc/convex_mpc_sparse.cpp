@@ -82,7 +82,7 @@ void ConvexMpcSparse::Impl::buildQp() {
         continue;
       }
       st.Cu.block<kPyramidRows, 3>(row, c) = frictionPyramid(mu);
-      st.d.segment<kPyramidRows>(row) = frictionPyramidBound(f_max);
+      st.d.segment<kPyramidRows>(row) = frictionPyramidBound(f_max, mu, problem.params.min_normal_force);
       row += kPyramidRows;
     }
   }

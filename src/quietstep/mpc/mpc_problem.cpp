@@ -41,9 +41,10 @@ Eigen::Matrix<double, kPyramidRows, 3> frictionPyramid(double mu) {
   return G;
 }
 
-Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max) {
+Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max, double mu, double f_min) {
   Eigen::Matrix<double, kPyramidRows, 1> h;
-  h << 0, 0, 0, 0, -f_max;
+  const double m = mu * f_min;
+  h << m, m, m, m, -f_max;
   return h;
 }
 
@@ -68,7 +69,8 @@ bool isSymmetricPositiveDefinite(const Mat3& M) {
 bool isValidParams(const SrbParams& p) {
   return std::isfinite(p.mass) && p.mass > 0.0 && isSymmetricPositiveDefinite(p.inertia_body) &&
          p.gravity_world.allFinite() && std::isfinite(p.friction_coefficient) &&
-         p.friction_coefficient > 0.0 && std::isfinite(p.max_normal_force) && p.max_normal_force >= 0.0;
+         p.friction_coefficient > 0.0 && std::isfinite(p.max_normal_force) && p.max_normal_force >= 0.0 &&
+         std::isfinite(p.min_normal_force) && p.min_normal_force >= 0.0 && p.min_normal_force <= p.max_normal_force;
 }
 
 }  // namespace

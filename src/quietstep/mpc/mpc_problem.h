@@ -25,6 +25,9 @@ struct SrbParams {
   Vec3 gravity_world = Vec3(0, 0, -9.81);
   double friction_coefficient = 0.4;      // mu of the pyramid |f_x|, |f_y| <= mu f_z
   double max_normal_force = 150.0;        // N, per foot in stance
+  // N, per foot in stance: an unloaded stance foot is held only by the leg, and on a stair nosing
+  // it slides off; imposed as |f_x|, |f_y| <= mu (f_z - f_min) (the pyramid shifted up by f_min).
+  double min_normal_force = 0.0;
 };
 
 struct MpcProblem {
@@ -47,7 +50,7 @@ struct MpcProblem {
 // f_z >= 0 follows from the pyramid rows (mu > 0), so it has no row of its own.
 inline constexpr int kPyramidRows = 5;
 Eigen::Matrix<double, kPyramidRows, 3> frictionPyramid(double mu);
-Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max);
+Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max, double mu = 0.0, double f_min = 0.0);
 
 // Sizes consistent with the horizon, finite numbers, rotations in SO(3), a positive
 // mass, a symmetric positive-definite inertia, mu > 0 and f_max >= 0. Every MpcSolver

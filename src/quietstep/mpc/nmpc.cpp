@@ -242,7 +242,7 @@ void Nmpc::Impl::buildQp() {
       }
       const auto G = frictionPyramid(mu);
       st.Cu.block<kRowsPerFoot, 3>(row, c) = G;
-      st.d.segment<kRowsPerFoot>(row) = frictionPyramidBound(f_max) - G * u[k].segment<3>(c);
+      st.d.segment<kRowsPerFoot>(row) = frictionPyramidBound(f_max, mu, problem.params.min_normal_force) - G * u[k].segment<3>(c);
       row += kRowsPerFoot;
     }
   }

@@ -42,7 +42,8 @@ void requireProbability(const char* name, double p) {
   if (!(p >= 0.0 && p <= 1.0)) throw std::invalid_argument(std::string("emulate-go1: ") + name + " must be in [0, 1]");
 }
 void requireDelay(const char* name, double d) {
-  if (!(d >= 0.0 && d <= 1.0)) throw std::invalid_argument(std::string("emulate-go1: ") + name + " must be in [0, 1] s");
+  if (!(d >= 0.0 && d <= 1.0))
+    throw std::invalid_argument(std::string("emulate-go1: ") + name + " must be in [0, 1] s");
 }
 
 // ---- the state direction: the link's timed queue, drained by a sender thread when it delays ----
@@ -233,8 +234,8 @@ std::string linkJson(const LinkCounts& c) {
 std::string packetJson(const rg::PacketStats& p) {
   std::string refused;
   for (int e = 1; e < static_cast<int>(p.refused.size()); ++e)
-    refused += std::string(refused.empty() ? "" : ", ") + "\"" + std::string(rg::toString(static_cast<rg::PacketError>(e))) +
-               "\": " + std::to_string(p.refused[e]);
+    refused += std::string(refused.empty() ? "" : ", ") + "\"" +
+               std::string(rg::toString(static_cast<rg::PacketError>(e))) + "\": " + std::to_string(p.refused[e]);
   return "{\"accepted\": " + std::to_string(p.accepted) + ", \"refused\": {" + refused + "}}";
 }
 
@@ -301,7 +302,8 @@ std::optional<double> FaultyLink::nextDue() const {
 void Go1EmulatorConfig::validate() const {
   if (scene.empty()) throw std::invalid_argument("emulate-go1: --scene is empty");
   if (address.empty()) throw std::invalid_argument("emulate-go1: --address is empty");
-  if (!(duration >= 0.0 && duration <= 1e6)) throw std::invalid_argument("emulate-go1: --duration must be in [0, 1e6] s");
+  if (!(duration >= 0.0 && duration <= 1e6))
+    throw std::invalid_argument("emulate-go1: --duration must be in [0, 1e6] s");
   if (!std::isfinite(stop_after)) throw std::invalid_argument("emulate-go1: --stop-after must be finite");
   faults.validate();
   if (!(std::isfinite(foot_force_scale) && foot_force_scale > 0.0 && foot_force_scale <= 100.0))
@@ -335,6 +337,7 @@ std::string Go1EmulatorSummary::toJson() const {
   field("steady_forward_speed_mps", number(steady_forward_speed_mps));
   field("steady_time_s", number(steady_time_s));
   field("states_offered", std::to_string(states_offered));
+  field("states_not_encodable", std::to_string(states_not_encodable));
   field("state_link", linkJson(state_link));
   field("command_link", linkJson(command_link));
   field("commands_received", std::to_string(commands_received));
@@ -397,9 +400,9 @@ class Go1Emulator::Impl {
 
  private:
   static robot::MujocoRobotConfig robotConfig(const Go1EmulatorConfig& c) {
-    robot::MujocoRobotConfig r =
-        c.ideal_sensors ? robot::MujocoRobotConfig::ideal(scenePath(c.scene)) : robot::MujocoRobotConfig{};
-    r.scene_path = scenePath(c.scene);
+    const std::string scene = scenePath(c.scene);
+    robot::MujocoRobotConfig r = c.ideal_sensors ? robot::MujocoRobotConfig::ideal(scene) : robot::MujocoRobotConfig{};
+    r.scene_path = scene;
     if (!c.ideal_sensors) r.command_delay = c.command_delay;
     r.seed = c.seed;
     return r;  // initial_keyframe "lying"; the motors are passive until the first write
@@ -409,16 +412,18 @@ class Go1Emulator::Impl {
     const bool new_command = receiveCommands();
     robot_.step(config_.realtime.period);
     const double t = robot_.time();
-    if (robot_.groundTruth().state.position_world.z() > kStandHeight) stood_ = true;
+    const robot::GroundTruth truth = robot_.groundTruth();
+    if (truth.state.position_world.z() > kStandHeight) stood_ = true;
+    const double now = monotonicSeconds();
     if (sending_ && summary_.first_command_monotonic_s >= 0.0 && config_.stop_after >= 0.0 &&
-        monotonicSeconds() - summary_.first_command_monotonic_s >= config_.stop_after) {
+        now - summary_.first_command_monotonic_s >= config_.stop_after) {
       sending_ = false;
-      summary_.stop_sending_monotonic_s = monotonicSeconds();
+      summary_.stop_sending_monotonic_s = now;
     }
     const bool damping = summary_.first_damping_command_monotonic_s >= 0.0;
-    tracker_.update(t, config_.realtime.period, robot_.groundTruth(), sending_ && !damping);
+    tracker_.update(t, config_.realtime.period, truth, sending_ && !damping);
     if (sending_) sendState(t);
-    if (log_) writeLogRow(t, new_command);
+    if (log_) writeLogRow(t, now, truth, new_command);
   }
 
   // Takes the newest valid command that has come through the link; true if there was one.
@@ -452,10 +457,13 @@ class Go1Emulator::Impl {
 
   void sendState(double t) {
     const auto tick_ms = static_cast<std::uint32_t>(std::llround(t * 1e3));
-    const rg::LowStatePacket packet =
-        rg::toLowStatePacket(robot_.read(), config_.foot_force_scale, tick_ms, summary_.first_command_monotonic_s >= 0.0);
+    const bool servo = summary_.first_command_monotonic_s >= 0.0;
+    const rg::LowStatePacket packet = rg::toLowStatePacket(robot_.read(), config_.foot_force_scale, tick_ms, servo);
     rg::LowStateBytes bytes{};
-    if (rg::encodeLowState(packet, config_.crc, bytes) != rg::PacketError::kNone) return;  // cannot send what the wire cannot carry
+    if (rg::encodeLowState(packet, config_.crc, bytes) != rg::PacketError::kNone) {
+      ++summary_.states_not_encodable;  // e.g. a gyro beyond the wire's bound in a violent fall: not sent
+      return;
+    }
     ++summary_.states_offered;
     sender_.offer(bytes.data(), bytes.size());
   }
@@ -466,15 +474,13 @@ class Go1Emulator::Impl {
     *log_ << "t,monotonic_s,x,y,z,roll,pitch,yaw,vx_body,vy_body,new_command,damping_command,sending\n";
   }
 
-  void writeLogRow(double t, bool new_command) {
-    const robot::GroundTruth truth = robot_.groundTruth();
+  void writeLogRow(double t, double now, const robot::GroundTruth& truth, bool new_command) {
     const Vec3 rpy = so3::rollPitchYaw(truth.state.rotation());
     const Vec3 v = truth.state.velocityBody();
     const Vec3& p = truth.state.position_world;
-    *log_ << std::setprecision(9) << t << ',' << std::fixed << std::setprecision(6) << monotonicSeconds()
-          << std::defaultfloat << ',' << p.x() << ','
-          << p.y() << ',' << p.z() << ',' << rpy.x() << ',' << rpy.y() << ',' << rpy.z() << ',' << v.x() << ',' << v.y()
-          << ',' << new_command << ',' << last_command_damping_ << ',' << sending_ << '\n';
+    *log_ << std::setprecision(9) << t << ',' << std::fixed << std::setprecision(6) << now << std::defaultfloat << ','
+          << p.x() << ',' << p.y() << ',' << p.z() << ',' << rpy.x() << ',' << rpy.y() << ',' << rpy.z() << ','
+          << v.x() << ',' << v.y() << ',' << new_command << ',' << last_command_damping_ << ',' << sending_ << '\n';
   }
 
   void writeSummary(const std::string& path) const {

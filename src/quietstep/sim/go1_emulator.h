@@ -104,7 +104,7 @@ struct Go1EmulatorConfig {
 // What the emulator saw, for tests and summary.json. Times named *_monotonic_s are
 // CLOCK_MONOTONIC seconds (comparable across processes on one machine), -1 when never.
 struct Go1EmulatorSummary {
-  double emulated_s = 0.0;                       // simulation time at the end
+  double emulated_s = 0.0;                       // simulation time at the end (it pauses on skipped deadlines)
   double start_monotonic_s = 0.0;                // simulation time 0
   double first_command_monotonic_s = -1.0;
   double stop_sending_monotonic_s = -1.0;        // stop_after reached
@@ -125,6 +125,7 @@ struct Go1EmulatorSummary {
   double steady_time_s = 0.0;
   // Packets.
   std::uint64_t states_offered = 0;              // states handed to the link
+  std::uint64_t states_not_encodable = 0;        // states outside what the wire carries (not sent)
   LinkCounts state_link, command_link;           // injected faults per direction
   std::uint64_t commands_received = 0;           // datagrams from the controller
   robot::go1::PacketStats commands;              // decoded: accepted / refused by reason

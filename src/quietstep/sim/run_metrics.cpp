@@ -32,6 +32,13 @@ void RunMetrics::add(const TickSample& s) {
   addSignals(s);
   max_roll_ = std::max(max_roll_, std::abs(rpy.x()));
   max_pitch_ = std::max(max_pitch_, std::abs(rpy.y()));
+  roll_.add(rpy.x());
+  pitch_.add(rpy.y());
+  max_z_ = std::max(max_z_, st.position_world.z());
+  const behavior::StairPhase phase = s.info->stair_phase;
+  const bool pause = phase == behavior::StairPhase::kPauseAtStep || phase == behavior::StairPhase::kPauseAtTop;
+  if (pause && phase != stair_phase_) ++stair_pauses_;
+  stair_phase_ = phase;
   if (s.estimate != nullptr && s.truth_at_sample != nullptr) addEstimateError(*s.estimate, s.truth_at_sample->state);
   if (s.info->mpc_updated) {
     ++mpc_updates_;
@@ -95,6 +102,12 @@ void RunMetrics::finish(RunSummary& r) const {
   r.rms_roll_rate_radps = roll_rate_.rms();
   r.rms_pitch_rate_radps = pitch_rate_.rms();
   r.max_abs_roll_rad = max_roll_;
+  r.final_x_m = last_position_.x();
+  r.max_trunk_z_m = max_z_;
+  r.rms_roll_rad = roll_.rms();
+  r.rms_pitch_rad = pitch_.rms();
+  r.stair_pauses = stair_pauses_;
+  r.final_stair_phase = std::string(behavior::toString(stair_phase_));
   r.max_abs_pitch_rad = max_pitch_;
   r.mean_forward_speed_mps = sum_vx_ / ns;
   r.mean_lateral_speed_mps = sum_vy_ / ns;

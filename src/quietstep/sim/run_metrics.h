@@ -30,6 +30,10 @@ class RunMetrics {
   double steady_start_, commanded_height_;
   long samples_ = 0, steady_samples_ = 0, mpc_updates_ = 0, wbc_samples_ = 0;
   double max_roll_ = 0, max_pitch_ = 0;
+  metrics::SignalStats roll_, pitch_;
+  double max_z_ = 0;
+  int stair_pauses_ = 0;
+  behavior::StairPhase stair_phase_ = behavior::StairPhase::kWalking;
   // Walking phase: body-frame roll and pitch rates, tilt from level, vertical acceleration.
   metrics::SignalStats roll_rate_, pitch_rate_, tilt_, vertical_accel_;
   metrics::BackwardDifference vertical_velocity_rate_;  // of every sample, so the phase's first one has a rate

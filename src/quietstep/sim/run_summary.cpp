@@ -78,6 +78,12 @@ std::string RunSummary::toJson() const {
     << "  \"estimate_height_max_error_m\": " << estimate_height_max_error_m << ",\n"
     << "  \"sensor_rejections\": " << sensor_rejections << ",\n"
     << gaitJson()
+    << "  \"final_x_m\": " << final_x_m << ",\n"
+    << "  \"max_trunk_z_m\": " << max_trunk_z_m << ",\n"
+    << "  \"rms_roll_rad\": " << rms_roll_rad << ",\n"
+    << "  \"rms_pitch_rad\": " << rms_pitch_rad << ",\n"
+    << "  \"stair_pauses\": " << stair_pauses << ",\n"
+    << "  \"final_stair_phase\": \"" << escape(final_stair_phase) << "\",\n"
     << "  \"wall_time_s\": " << wall_time_s << "\n"
     << "}\n";
   return s.str();

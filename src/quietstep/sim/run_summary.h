@@ -59,6 +59,13 @@ struct RunSummary {
   double force_rate_db = 0.0;                // 10 log10(mean (dF_n/dt)^2 over touchdown windows re 1 (N/s)^2)
   double torque_ripple_db = 0.0;             // 10 log10(sum_j mean(HP40Hz tau_j)^2 re 1 (N m)^2)
   double vertical_accel_rms_mps2 = 0.0;      // trunk origin, world z, tick mean (truth)
+  // Stairs (the guide-dog behaviour): where the robot ended, how high it got, its pauses.
+  double final_x_m = 0.0;                    // trunk origin, world x, at the end
+  double max_trunk_z_m = 0.0;                // trunk origin, world z
+  double rms_roll_rad = 0.0;                 // walking phase
+  double rms_pitch_rad = 0.0;
+  double stair_pauses = 0.0;                 // entries into pause_at_step or pause_at_top
+  std::string final_stair_phase;             // behavior::StairPhase at the end
   double wall_time_s = 0.0;
 
   std::string toJson() const;

@@ -1,8 +1,9 @@
 #pragma once
 // The Go1 over its low-level UDP interface, behind the same RobotInterface as the
 // simulator. read() drains every waiting LowState datagram, keeps the newest valid one
-// (by the robot's `tick`) and returns it stamped with its CLOCK_MONOTONIC receive time;
-// write() encodes a LowCmd and sends it. Neither ever blocks.
+// (by the robot's `tick`) and returns it stamped with its CLOCK_MONOTONIC receive time (when
+// read() took it from the socket: within one loop period of its arrival); write() encodes a
+// LowCmd and sends it. Neither ever blocks.
 //
 // A packet is refused (and counted by reason) when it does not decode: wrong size, head,
 // level flag, CRC, a non-finite or impossible value. A valid packet whose tick is not newer
