@@ -200,6 +200,51 @@ TEST(Terrain, TheSeedDecidesTheLayout) {
   EXPECT_NE(text(4, "qs_a.xml"), text(5, "qs_b.xml"));
 }
 
+// The course's surface, found by casting rays straight down in MuJoCo, is where the geometry says:
+// treads at k * rise, the landing at steps * rise, the ramp falling at its slope, the floor after it.
+TEST(Terrain, StairCourseSurfaceMatchesItsGeometry) {
+  TerrainSpec spec;
+  spec.type = "course";
+  const fs::path dir = fs::temp_directory_path();
+  const std::string path = writeTerrainScene(spec, (dir / ("qs_course_" + std::to_string(::getpid()) + ".xml")).string());
+  LoadedModel model(path);
+  ASSERT_NE(model.m, nullptr);
+  mjData* d = mj_makeData(model.m);
+  mj_forward(model.m, d);
+  const StairGeometry g = stairGeometry(spec);
+  auto surface = [&](double x) {
+    const mjtNum from[3] = {x, 0.3, 2.0}, down[3] = {0, 0, -1};
+    const mjtByte groups[6] = {1, 0, 1, 1, 1, 1};  // not the robot's group 1
+    int geom = -1;
+    return 2.0 - mj_ray(model.m, d, from, down, groups, 1, -1, &geom);
+  };
+  // The scene file prints 6 significant digits (a few micrometres on the ramp's centre and angle).
+  constexpr double kTextPrecision = 1e-5;
+  const double top = g.steps * g.rise, ramp_start = g.start + (g.steps - 1) * g.tread + g.landing;
+  EXPECT_NEAR(surface(g.start - 0.1), 0.0, kTextPrecision);
+  for (int k = 0; k + 1 < g.steps; ++k) EXPECT_NEAR(surface(g.start + (k + 0.5) * g.tread), (k + 1) * g.rise, kTextPrecision);
+  EXPECT_NEAR(surface(ramp_start - 0.1), top, kTextPrecision);
+  EXPECT_NEAR(surface(ramp_start + 0.5), top - 0.5 * std::tan(g.ramp_slope), kTextPrecision);
+  EXPECT_NEAR(surface(ramp_start + top / std::tan(g.ramp_slope) + 0.3), 0.0, kTextPrecision);
+  mj_deleteData(d);
+  fs::remove(path);
+  // Jitter stays within its documented bounds and follows the seed.
+  spec.jitter = true;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    spec.seed = seed;
+    const StairGeometry j = stairGeometry(spec);
+    EXPECT_LE(std::abs(j.rise - spec.rise), 0.01 + 1e-12);
+    EXPECT_LE(std::abs(j.tread - spec.tread), 0.05 + 1e-12);
+    EXPECT_LE(std::abs(j.start - spec.start), 0.1 + 1e-12);
+    EXPECT_LE(std::abs(j.lateral), 0.05 + 1e-12);
+    EXPECT_LE(std::abs(j.yaw), 3.0 * M_PI / 180 + 1e-12);
+  }
+  spec.seed = 3;
+  EXPECT_EQ(stairGeometry(spec).rise, stairGeometry(spec).rise);
+  spec.rise = 0.5;
+  EXPECT_THROW(validateTerrain(spec), std::invalid_argument);
+}
+
 TEST(Terrain, BadSpecsAreNamed) {
   TerrainSpec spec;
   spec.type = "lava";

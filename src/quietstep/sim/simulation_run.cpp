@@ -46,6 +46,22 @@ void writeSummary(const std::string& dir, const RunSummary& summary) {
   json << summary.toJson();
 }
 
+// The controller's elevation map at the end of the run (perception on): one row per known cell.
+void writeMap(const std::string& dir, const control::MapTerrain& terrain) {
+  std::ofstream csv(dir + "/map.csv");
+  if (!csv) throw std::runtime_error("run: cannot write " + dir + "/map.csv");
+  const perception::ElevationMap& map = terrain.map();
+  csv << "x,y,height,variance,steppability,edge\n";
+  for (int ix = 0; ix < map.cellsPerSide(); ++ix)
+    for (int iy = 0; iy < map.cellsPerSide(); ++iy) {
+      if (!map.known(ix, iy)) continue;
+      const perception::CellView c = map.cell(ix, iy);
+      const Vec3 p = map.cellCenter(ix, iy);
+      csv << p.x() << "," << p.y() << "," << c.height << "," << c.variance << "," << c.steppability << ","
+          << (c.edge ? 1 : 0) << "\n";
+    }
+}
+
 }  // namespace
 
 RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
@@ -91,6 +107,8 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
   summary.sensor_rejections = static_cast<double>(session.controller().sensorCheck().totalRejected());
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (!o.output_dir.empty()) writeSummary(o.output_dir, summary);
+  if (!o.output_dir.empty() && session.controller().terrain() != nullptr)
+    writeMap(o.output_dir, *session.controller().terrain());
   return summary;
 }
 
