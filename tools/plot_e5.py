@@ -5,7 +5,7 @@
 
 Writes e5_stairs_traces.png (roll and pitch of the stair profile and the default-like baseline on the
 13/60 stairs, with the trunk height and the stair phase) and e5_map.png (a top view of the stair
-profile's final elevation map with the touchdown points of its feet). Defaults:
+profile's elevation map at its pause on the first step, with the touchdown points of its feet). Defaults:
 out/experiments/e5-stairs and docs/figures. Runs with Debian's python3-matplotlib.
 """
 import csv
@@ -59,7 +59,7 @@ def touchdowns(log_path):
 
 
 def plot_map(run_dir, figure_dir):
-    map_path, log_path = os.path.join(run_dir, "map.csv"), os.path.join(run_dir, "log.csv")
+    map_path, log_path = os.path.join(run_dir, "map_first_pause.csv"), os.path.join(run_dir, "log.csv")
     if not os.path.exists(map_path):
         return
     xs, ys, hs, bad_x, bad_y = [], [], [], [], []
@@ -83,7 +83,8 @@ def plot_map(run_dir, figure_dir):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.legend(fontsize=7, loc="upper left", ncol=3)
-    ax.set_title("E5: the elevation map at the end of the run (3 m around the robot) and the footholds", fontsize=10)
+    ax.set_title("E5: the elevation map at the pause on the first step (3 m around the robot) and every touchdown",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(figure_dir, "e5_map.png"), dpi=110)
     plt.close(fig)

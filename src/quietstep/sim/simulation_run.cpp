@@ -46,10 +46,10 @@ void writeSummary(const std::string& dir, const RunSummary& summary) {
   json << summary.toJson();
 }
 
-// The controller's elevation map at the end of the run (perception on): one row per known cell.
-void writeMap(const std::string& dir, const control::MapTerrain& terrain) {
-  std::ofstream csv(dir + "/map.csv");
-  if (!csv) throw std::runtime_error("run: cannot write " + dir + "/map.csv");
+// The controller's elevation map (perception on): one row per known cell.
+void writeMap(const std::string& path, const control::MapTerrain& terrain) {
+  std::ofstream csv(path);
+  if (!csv) throw std::runtime_error("run: cannot write " + path);
   const perception::ElevationMap& map = terrain.map();
   csv << "x,y,height,variance,steppability,edge\n";
   for (int ix = 0; ix < map.cellsPerSide(); ++ix)
@@ -80,6 +80,7 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
   summary.estimator = o.estimator;
   const double dt = session.config().control_dt;
   const long ticks = std::lround(timeline.end / dt);
+  bool wrote_pause_map = false;
   for (long k = 0; k < ticks; ++k) {
     const double t = session.robot().time();
     session.tick(session.scriptedCommand(t));
@@ -91,6 +92,12 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
                             &session.controller().estimatedState(), &session.controller().info(), &session.command()};
     metrics.add(sample);
     if (log) log->write(sample);
+    // The map when the robot first stands at the first step (the stairs in view), for the E5 figure.
+    if (log && !wrote_pause_map && session.controller().terrain() != nullptr &&
+        sample.info->stair_phase == behavior::StairPhase::kPauseAtStep && sample.info->mode == behavior::Mode::kStand) {
+      writeMap(o.output_dir + "/map_first_pause.csv", *session.controller().terrain());
+      wrote_pause_map = true;
+    }
     if (observer) observer(sample);
     const std::string reason = session.fallReason();
     if (!reason.empty()) {
@@ -108,7 +115,7 @@ RunSummary runSimulation(const RunOptions& o, const TickObserver& observer) {
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (!o.output_dir.empty()) writeSummary(o.output_dir, summary);
   if (!o.output_dir.empty() && session.controller().terrain() != nullptr)
-    writeMap(o.output_dir, *session.controller().terrain());
+    writeMap(o.output_dir + "/map.csv", *session.controller().terrain());
   return summary;
 }
 
