@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "quietstep/common/config_reader.h"
+#include "quietstep/common/paths.h"
 #include "quietstep/control/controller_config.h"
 
 namespace quietstep::control {
@@ -57,6 +58,21 @@ TEST(ControllerConfig, CrossFieldChecks) {
   expectErrorMentions("control_dt: 0.005\nmpc: {dt: 0.004}", "mpc.dt");
 }
 
+// The stair profile: perception, the guide, the stair gait and gains; bad stair keys are named.
+TEST(ControllerConfig, StairProfileAndItsErrors) {
+  const ControllerConfig c = loadControllerConfig(projectPath("config/stairs.yaml"));
+  EXPECT_TRUE(c.terrain.perception);
+  EXPECT_TRUE(c.terrain.stair_guide);
+  EXPECT_EQ(c.terrain.stair_gait.type, "walk");
+  EXPECT_EQ(c.terrain.stair_stance_gains.kd, Vec3(2, 1, 1));  // the paper's stair Kd
+  EXPECT_DOUBLE_EQ(c.terrain.guide.climb_speed, 0.2);
+  EXPECT_DOUBLE_EQ(c.swing.step_up_delay, 0.15);
+  expectErrorMentions("terrain: {stair_guide: true}", "terrain.stair_guide needs terrain.perception");
+  expectErrorMentions("terrain: {guide: {climb_sped: 0.2}}", "terrain.guide.climb_sped");
+  expectErrorMentions("terrain: {stair_gait: {type: stand}}", "terrain.stair_gait.type");
+  expectErrorMentions("swing: {step_up_delay: 0.4}", "step_up_delay");
+}
+
 TEST(ControllerConfig, MissingFileNamesIt) {
   try {
     loadControllerConfig("/no/such/profile.yaml");
@@ -69,7 +85,7 @@ TEST(ControllerConfig, MissingFileNamesIt) {
 TEST(ControllerConfig, EchoListsEverySection) {
   const std::string text = echo(ControllerConfig{});
   for (const char* section : {"gait:", "swing:", "foothold:", "mpc:", "wbic:", "stance_gains:", "swing_gains:",
-                              "stand_up:", "safety:", "command_limits:"})
+                              "stand_up:", "safety:", "command_limits:", "terrain:"})
     EXPECT_NE(text.find(section), std::string::npos) << section;
 }
 

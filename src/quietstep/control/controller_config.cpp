@@ -62,6 +62,13 @@ void readWbic(ConfigReader r, WbicConfig& w) {
   r.rejectUnknownKeys();
 }
 
+void readGait(ConfigReader g, GaitConfig& gait, const std::set<std::string>& types) {
+  g.read("type", gait.type, types);
+  g.read("swing_time", gait.swing_time, 0.05, 1.0);
+  g.read("stance_time", gait.stance_time, 0.05, 2.0);
+  g.rejectUnknownKeys();
+}
+
 void readTerrain(ConfigReader r, TerrainConfig& t) {
   r.read("perception", t.perception);
   r.read("stair_guide", t.stair_guide);
@@ -80,13 +87,7 @@ void readTerrain(ConfigReader r, TerrainConfig& t) {
     g.read("level_tolerance", t.guide.level_tolerance, 0.005, 0.1);
     g.rejectUnknownKeys();
   }
-  {
-    ConfigReader g = r.child("stair_gait");
-    g.read("type", t.stair_gait.type, {"trot", "walk"});
-    g.read("swing_time", t.stair_gait.swing_time, 0.05, 1.0);
-    g.read("stance_time", t.stair_gait.stance_time, 0.05, 2.0);
-    g.rejectUnknownKeys();
-  }
+  readGait(r.child("stair_gait"), t.stair_gait, {"trot", "walk"});
   readGains(r.child("stair_stance_gains"), t.stair_stance_gains);
   readGains(r.child("stair_swing_gains"), t.stair_swing_gains);
   r.rejectUnknownKeys();
@@ -96,13 +97,7 @@ void readRoot(ConfigReader& r, ControllerConfig& c) {
   r.read("control_dt", c.control_dt, 0.001, 0.01);
   r.read("body_height", c.body_height, 0.15, 0.40);
   r.read("min_stand_time", c.min_stand_time, 0.0, 10.0);
-  {
-    ConfigReader g = r.child("gait");
-    g.read("type", c.gait.type, {"trot", "walk", "stand"});
-    g.read("swing_time", c.gait.swing_time, 0.05, 1.0);
-    g.read("stance_time", c.gait.stance_time, 0.05, 2.0);
-    g.rejectUnknownKeys();
-  }
+  readGait(r.child("gait"), c.gait, {"trot", "walk", "stand"});
   {
     ConfigReader s = r.child("swing");
     s.read("apex_height", c.swing.apex_height, 0.01, 0.25);
