@@ -59,15 +59,10 @@ std::optional<double> StairGuide::distanceToDrop(const StairObservation& obs, do
   return std::nullopt;
 }
 
-StairDecision StairGuide::update(const StairObservation& obs) {
+void StairGuide::advance(const StairObservation& obs) {
   const std::array<double, kNumLegs>& h = obs.ground_height;
   const double front = meanOf(h, Leg::FR, Leg::FL), rear = meanOf(h, Leg::RR, Leg::RL);
-  if (!floor_known_ || (phase_ == StairPhase::kWalking && onOneLevel(obs, config_.level_tolerance))) {
-    floor_ = 0.5 * (front + rear);
-    floor_known_ = true;
-  }
   const auto on_step = [&](Leg leg) { return h[legIndex(leg)] > floor_ + config_.min_rise; };
-  StairDecision d;
   switch (phase_) {
     case StairPhase::kWalking: {
       const std::optional<double> rise = distanceToRise(obs, front);
@@ -75,35 +70,63 @@ StairDecision StairGuide::update(const StairObservation& obs) {
       break;
     }
     case StairPhase::kApproach:
-      d.max_speed = config_.approach_speed;
       // The first front foot up: stop; the other front foot finishes its steps onto the tread.
       if (on_step(Leg::FR) || on_step(Leg::FL)) phase_ = StairPhase::kPauseAtStep;
       break;
     case StairPhase::kPauseAtStep:
-      d.stop = true;
       if (obs.standing && obs.go) phase_ = StairPhase::kClimb;
       break;
     case StairPhase::kClimb: {
-      d.max_speed = config_.climb_speed;
-      d.stair_gains = true;
       const bool on_top = onOneLevel(obs, config_.level_tolerance) && rear > floor_ + config_.min_rise;
       const std::optional<double> drop = distanceToDrop(obs, front);
       if (on_top && drop && *drop < config_.top_stop_distance) phase_ = StairPhase::kPauseAtTop;
       break;
     }
     case StairPhase::kPauseAtTop:
+      if (obs.standing && obs.go) phase_ = StairPhase::kDescend;
+      break;
+    case StairPhase::kDescend:
+      if (onOneLevel(obs, config_.level_tolerance) && rear < floor_ + config_.min_rise) phase_ = StairPhase::kWalking;
+      break;
+  }
+}
+
+// What each phase asks of the controller.
+StairDecision StairGuide::decision() const {
+  StairDecision d;
+  switch (phase_) {
+    case StairPhase::kWalking: break;
+    case StairPhase::kApproach: d.max_speed = config_.approach_speed; break;
+    case StairPhase::kPauseAtStep: d.stop = true; break;
+    case StairPhase::kClimb:
+      d.max_speed = config_.climb_speed;
+      d.stair_gains = true;
+      break;
+    case StairPhase::kPauseAtTop:
       d.stop = true;
       d.stair_gains = true;
-      if (obs.standing && obs.go) phase_ = StairPhase::kDescend;
       break;
     case StairPhase::kDescend:
       d.max_speed = config_.descend_speed;
       d.stair_gains = true;
-      if (onOneLevel(obs, config_.level_tolerance) && rear < floor_ + config_.min_rise) phase_ = StairPhase::kWalking;
       break;
   }
-  if (phase_ == StairPhase::kPauseAtStep || phase_ == StairPhase::kPauseAtTop) d.stop = true;
   return d;
+}
+
+StairDecision StairGuide::update(const StairObservation& obs) {
+  if (!floor_known_) latchFloor(obs);
+  advance(obs);
+  // The floor is the level the robot walks on between stairs.
+  if (phase_ == StairPhase::kWalking && onOneLevel(obs, config_.level_tolerance)) latchFloor(obs);
+  return decision();
+}
+
+void StairGuide::latchFloor(const StairObservation& obs) {
+  double sum = 0.0;
+  for (double h : obs.ground_height) sum += h;
+  floor_ = sum / kNumLegs;
+  floor_known_ = true;
 }
 
 }  // namespace quietstep::behavior

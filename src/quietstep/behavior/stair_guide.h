@@ -56,10 +56,13 @@ class StairGuide {
   explicit StairGuide(StairGuideConfig config = {});
   StairDecision update(const StairObservation& obs);
   StairPhase phase() const { return phase_; }
-  // Ground level the robot walked on before the stairs.
+  // Ground level the robot walks on between stairs (the feet's mean ground while walking on one level).
   double floorHeight() const { return floor_; }
 
  private:
+  void advance(const StairObservation& obs);  // the phase transitions
+  StairDecision decision() const;             // what the current phase asks for
+  void latchFloor(const StairObservation& obs);
   std::optional<double> distanceToRise(const StairObservation& obs, double front) const;
   std::optional<double> distanceToDrop(const StairObservation& obs, double front) const;
   StairGuideConfig config_;
