@@ -138,12 +138,17 @@ int main(int argc, char** argv) {
   view_options.speed = 0.0;
   view_options.duration = 3600.0;
   CLI::App* view = app.add_subcommand(
-      "view", "Live MuJoCo window in real time; arrows: speed and yaw rate, space: stop, p: pause, q: quit");
+      "view", "Live MuJoCo window in real time; arrows: speed and yaw rate, space: stop, g: go (after a stair "
+              "pause), p: pause, q: quit");
   view->add_option("--controller", view_options.controller, "MPC strategy: " + controllers)->capture_default_str();
   view->add_option("--config", view_options.config_path, "Controller YAML (default: config/quiet.yaml for nmpc)");
   view->add_option("--scene", view_options.scene, "Scene name or MJCF path")->capture_default_str();
   view->add_option("--speed", view_options.speed, "Initial forward speed command, m/s")->capture_default_str();
   view->add_option("--yaw-rate", view_options.yaw_rate, "Initial yaw-rate command, rad/s")->capture_default_str();
+  std::string view_scenario;
+  view->add_option("--scenario", view_scenario,
+                   "Scenario YAML to watch live (its terrain, camera, profile and command; e.g. "
+                   "config/scenarios/e5-course.yaml; press g at a stair pause)");
 
   std::string sweep_file;
   int jobs = 2;
@@ -164,6 +169,11 @@ int main(int argc, char** argv) {
     if (int code = 0; quietstep::apps::runRobotCommands(*robot_commands, code)) return code;
     if (sweep->parsed()) return runSweepCommand(sweep_file, jobs);
     if (view->parsed()) {
+      if (!view_scenario.empty()) {
+        view_options = quietstep::sim::loadScenario(quietstep::projectPath(view_scenario));
+        view_options.duration = 3600.0;
+        view_options.operator_events.clear();  // the viewer's g key is the handler's "go"
+      }
       if (view_options.config_path.empty() && view_options.controller == "nmpc")
         view_options.config_path = "config/quiet.yaml";
       quietstep::sim::runLive(view_options);

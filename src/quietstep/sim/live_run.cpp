@@ -21,9 +21,11 @@ void runLive(const RunOptions& options) {
   hooks.set_command = [&](const viz::ViewerCommand& c) { command = {c.vx, c.vy, c.yaw_rate}; };
   hooks.status = [&] {
     const std::string reason = session.fallReason();
-    return "mode " + std::string(behavior::toString(session.controller().mode())) +
+    return "mode " + std::string(behavior::toString(session.controller().mode())) + ", stairs " +
+           std::string(behavior::toString(session.controller().stairPhase())) +
            (reason.empty() ? "" : "\nFELL: " + reason);
   };
+  hooks.go = [&] { session.controller().operatorGo(); };
   viewer.run(hooks);
 }
 

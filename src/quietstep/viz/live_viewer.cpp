@@ -139,6 +139,9 @@ struct LiveViewer::Impl {
       case GLFW_KEY_LEFT: command(ViewerKey::kTurnLeft); return;
       case GLFW_KEY_RIGHT: command(ViewerKey::kTurnRight); return;
       case GLFW_KEY_SPACE: command(ViewerKey::kStop); return;
+      case GLFW_KEY_G:
+        if (action == GLFW_PRESS && hooks && hooks->go) hooks->go();
+        return;
       default: return;
     }
   }

@@ -67,6 +67,8 @@ struct LiveViewerHooks {
   std::function<void(const ViewerCommand&)> set_command;
   // Optional extra lines for the overlay (e.g. "mode walk", "mpc 0.3 ms").
   std::function<std::string()> status;
+  // Optional: the handler's "go" (key g), e.g. to end a guide-dog pause at the stairs.
+  std::function<void()> go;
 };
 
 class LiveViewer {
