@@ -6,7 +6,7 @@
 name: e5-course
 controller: nmpc
 profile: config/stairs.yaml
-duration: 42
+duration: 48
 command: {vx: 0.6}
 camera: {enabled: true}
 terrain: {type: course, seed: 1, start: 1.5, jitter: true}

@@ -51,9 +51,11 @@ Vec3 FootstepPlanner::foothold(Leg leg, const planning::FootholdInput& in, doubl
   return landing + Vec3(0.0, 0.0, foot_radius_);
 }
 
-void FootstepPlanner::setGait(gait::GaitSchedule gait, double t, const std::array<Vec3, kNumLegs>& feet_world) {
+void FootstepPlanner::setGait(gait::GaitSchedule gait, double t, const std::array<Vec3, kNumLegs>& feet_world,
+                              double start_phase) {
   gait_ = std::move(gait);
   reset(t, feet_world);
+  gait_start_ = t - start_phase * gait_.period();
 }
 
 planning::FootholdInput FootstepPlanner::footholdInput(const BodyMotion& body) const {

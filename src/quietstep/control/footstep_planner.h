@@ -63,7 +63,9 @@ class FootstepPlanner {
 
   // Starts the gait clock at `t` with the feet where they are (all treated as in stance).
   void reset(double t, const std::array<Vec3, kNumLegs>& feet_world);
-  void setGait(gait::GaitSchedule gait, double t, const std::array<Vec3, kNumLegs>& feet_world);
+  // start_phase: where in its cycle the gait starts (a fraction of the period; 0 = its phase origin).
+  void setGait(gait::GaitSchedule gait, double t, const std::array<Vec3, kNumLegs>& feet_world,
+               double start_phase = 0.0);
   // Terrain-aware footholds (nullptr: flat ground). Not owned; must outlive the planner's use.
   void setTerrain(const FootholdTerrain* terrain) { terrain_ = terrain; }
   // Stopping without a stumble: from now on a foot in stance stays down and a swinging foot

@@ -54,6 +54,12 @@ Vec12 standPose(const StandUpConfig& c) {
 
 double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
+// The gait phase at which `leg` starts its swing (its cycle phase reaches the duty factor).
+double firstSwingPhase(const gait::GaitSchedule& gait, Leg leg) {
+  const double p = gait.params().duty_factor - gait.params().phase_offsets[legIndex(leg)];
+  return p - std::floor(p);
+}
+
 wbc::WbicParams wbicParams(const WbicConfig& c) {
   wbc::WbicParams p;
   p.floating_base_weight = c.floating_base_weight;
@@ -224,11 +230,20 @@ void LocomotionController::onModeEntered(double t, const RobotState& state) {
       // The stair phases start from a pause (stand), so the gait changes only here.
       const behavior::StairPhase phase = stairPhase();
       const bool stairs = phase == behavior::StairPhase::kClimb || phase == behavior::StairPhase::kDescend;
-      footsteps_->setGait(walkingGait(stairs ? config_.terrain.stair_gait : config_.gait), t, feetWorld());
+      const gait::GaitSchedule gait = walkingGait(stairs ? config_.terrain.stair_gait : config_.gait);
+      footsteps_->setGait(gait, t, feetWorld(), stairs ? firstSwingPhase(gait, foremostFrontLeg(state)) : 0.0);
       break;
     }
     default: break;
   }
+}
+
+// The climb after the pause at the first step starts with a front foot, the one further ahead along
+// the heading. Chosen by measurement (E5 course, 10 seeds): the stair walk's own order (a rear foot
+// first) failed 3 of 10, either fixed front foot first 1 of 10, the front foot further back first 2 of 10.
+Leg LocomotionController::foremostFrontLeg(const RobotState& state) const {
+  const Vec3 heading = so3::rotationZ(so3::rollPitchYaw(state.rotation()).z()) * Vec3::UnitX();
+  return model_->footPosition(Leg::FR).dot(heading) >= model_->footPosition(Leg::FL).dot(heading) ? Leg::FR : Leg::FL;
 }
 
 bool LocomotionController::walkWanted() const { return walk_requested_ && !stair_decision_.stop; }

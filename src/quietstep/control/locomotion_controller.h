@@ -105,6 +105,7 @@ class LocomotionController {
   void followTerrain();
   void updateStairGuide(const RobotState& state);
   bool walkWanted() const;
+  Leg foremostFrontLeg(const RobotState& state) const;
   void slowDownToHalt();
   void updateMpc(double t, const RobotState& state, const BodyMotion& body);
   LowCommand wholeBodyCommand(const RobotState& state, const Vec12& forces_mpc);
