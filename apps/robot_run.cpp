@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "operator_input.h"
+#include "quietstep/common/json.h"
 #include "quietstep/common/paths.h"
 #include "quietstep/common/realtime_loop.h"
 #include "quietstep/common/so3.h"
@@ -28,6 +29,7 @@
 #include "quietstep/estimation/linear_kalman_filter.h"
 #include "quietstep/model/robot_model.h"
 #include "quietstep/robot/go1/go1_robot.h"
+#include "quietstep/sim/gait_metrics.h"
 
 namespace quietstep::apps {
 
@@ -41,29 +43,9 @@ namespace {
 constexpr double kQuitDampingTime = 1.0;  // s of damping before exit (Ctrl-C, quit, --duration)
 constexpr int kStatusEveryTicks = 25;     // the status snapshot is refreshed every 50 ms
 
-std::string number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(15) << v;
-  return s.str();
-}
-
-std::string quoted(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return out + "\"";
-}
-
-// Nearest-rank percentile, p in (0, 1].
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(values.size())));
-  return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
-}
+std::string number(double v) { return jsonNumber(v, 15); }
+std::string quoted(const std::string& text) { return jsonString(text); }
+using sim::metrics::percentile;
 
 struct TickRow {
   double time, monotonic, state_age;

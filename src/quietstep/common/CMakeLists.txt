@@ -4,6 +4,7 @@ add_library(qs_common
   paths.cpp
   robot_io.cpp
   realtime_loop.cpp
+  json.cpp
 )
 target_include_directories(qs_common PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(qs_common PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads PRIVATE quietstep_warnings)

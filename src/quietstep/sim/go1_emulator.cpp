@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "quietstep/common/json.h"
 #include "quietstep/common/so3.h"
 #include "quietstep/robot/mujoco_robot.h"
 #include "quietstep/sim/simulation_run.h"
@@ -209,21 +210,7 @@ class GroundTruthTracker {
 
 // ---- summary.json ----
 
-std::string number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(15) << v;
-  return s.str();
-}
-
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out;
-}
+std::string number(double v) { return jsonNumber(v, 15); }
 
 std::string linkJson(const LinkCounts& c) {
   return "{\"offered\": " + std::to_string(c.offered) + ", \"dropped\": " + std::to_string(c.dropped) +
@@ -327,7 +314,7 @@ std::string Go1EmulatorSummary::toJson() const {
   field("first_damping_command_monotonic_s", number(first_damping_command_monotonic_s));
   field("stood_up_s", number(stood_up_s));
   field("fell", fell ? "true" : "false");
-  field("fall_reason", "\"" + escape(fall_reason) + "\"");
+  field("fall_reason", jsonString(fall_reason));
   field("fall_time_s", number(fall_time_s));
   field("walk_start_s", number(walk_start_s));
   field("walk_end_s", number(walk_end_s));

@@ -4,25 +4,13 @@
 #include <iomanip>
 #include <sstream>
 
+#include "quietstep/common/json.h"
+
 namespace quietstep::sim {
 
 namespace {
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out;
-}
-
-// A JSON number, or null for a non-finite value (a level in dB of no energy is -inf).
-std::string number(double value) {
-  if (!std::isfinite(value)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(6) << value;
-  return s.str();
-}
+// A level in dB of no energy is -inf: written as null.
+std::string number(double value) { return jsonNumber(value, 6); }
 
 std::string field(const char* key, double value) { return std::string("  \"") + key + "\": " + number(value) + ",\n"; }
 }  // namespace
@@ -47,10 +35,10 @@ std::string RunSummary::toJson() const {
   std::ostringstream s;
   s << std::setprecision(6);
   s << "{\n"
-    << "  \"scenario\": \"" << escape(scenario) << "\",\n"
-    << "  \"controller\": \"" << escape(controller) << "\",\n"
+    << "  \"scenario\": " << jsonString(scenario) << ",\n"
+    << "  \"controller\": " << jsonString(controller) << ",\n"
     << "  \"fell\": " << (fell ? "true" : "false") << ",\n"
-    << "  \"failure_reason\": \"" << escape(failure_reason) << "\",\n"
+    << "  \"failure_reason\": " << jsonString(failure_reason) << ",\n"
     << "  \"failure_time_s\": " << failure_time_s << ",\n"
     << "  \"duration_s\": " << duration_s << ",\n"
     << "  \"commanded_speed_mps\": " << commanded_speed_mps << ",\n"
@@ -72,7 +60,7 @@ std::string RunSummary::toJson() const {
     << "  \"mpc_solve_time_mean_ms\": " << mpc_solve_time_mean_ms << ",\n"
     << "  \"mpc_solve_time_max_ms\": " << mpc_solve_time_max_ms << ",\n"
     << "  \"wbc_time_mean_ms\": " << wbc_time_mean_ms << ",\n"
-    << "  \"estimator\": \"" << escape(estimator) << "\",\n"
+    << "  \"estimator\": " << jsonString(estimator) << ",\n"
     << "  \"estimate_velocity_rms_error_mps\": " << estimate_velocity_rms_error_mps << ",\n"
     << "  \"estimate_height_rms_error_m\": " << estimate_height_rms_error_m << ",\n"
     << "  \"estimate_height_max_error_m\": " << estimate_height_max_error_m << ",\n"
@@ -83,7 +71,7 @@ std::string RunSummary::toJson() const {
     << "  \"rms_roll_rad\": " << rms_roll_rad << ",\n"
     << "  \"rms_pitch_rad\": " << rms_pitch_rad << ",\n"
     << "  \"stair_pauses\": " << stair_pauses << ",\n"
-    << "  \"final_stair_phase\": \"" << escape(final_stair_phase) << "\",\n"
+    << "  \"final_stair_phase\": " << jsonString(final_stair_phase) << ",\n"
     << "  \"wall_time_s\": " << wall_time_s << "\n"
     << "}\n";
   return s.str();

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "quietstep/sim/csv_log.h"
+#include "quietstep/sim/gait_metrics.h"
 #include "quietstep/sim/run_metrics.h"
 #include "quietstep/sim/session.h"
 #include "quietstep/viz/video_recorder.h"
@@ -18,13 +19,7 @@ namespace quietstep::sim {
 
 namespace {
 
-// Nearest-rank percentile, p in (0, 1].
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const auto rank = static_cast<size_t>(std::ceil(p * values.size()));
-  return values[std::clamp<size_t>(rank, 1, values.size()) - 1];
-}
+using metrics::percentile;
 
 void addSolverStatistics(const mpc::MpcRunner& runner, RunSummary& summary) {
   const std::vector<double> times = runner.solveTimes();
