@@ -6,12 +6,11 @@
 namespace quietstep::behavior {
 namespace {
 
-// Ground heights FR, FL, RR, RL, all stance, a flat profile at `ahead` (or a step at `step_at`).
+// Ground heights FR, FL, RR, RL; the profile ahead at `ahead`, changing to `change_to` from `change_at` on.
 StairObservation observe(std::array<double, kNumLegs> ground, double ahead, std::optional<double> change_at = {},
                          double change_to = 0.0) {
   StairObservation o;
   o.ground_height = ground;
-  o.stance = {true, true, true, true};
   for (int i = 0; i <= 24; ++i) {
     const double s = i * o.profile_spacing;
     o.profile.push_back(change_at && s >= *change_at ? change_to : ahead);

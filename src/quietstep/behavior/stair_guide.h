@@ -37,7 +37,6 @@ void validate(const StairGuideConfig& config);
 // What the controller sees this tick.
 struct StairObservation {
   std::array<double, kNumLegs> ground_height{};  // m, under each foot (stance foothold or planned touchdown)
-  std::array<bool, kNumLegs> stance{};
   bool standing = false;  // the robot stands (every foot down after a stop)
   // Ground heights ahead of the front feet along the heading, every profile_spacing m (nullopt: unknown).
   std::vector<std::optional<double>> profile;

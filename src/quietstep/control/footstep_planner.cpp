@@ -96,7 +96,6 @@ void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_wo
                              const BodyMotion& body) {
   const double tg = gaitTime(t);
   const planning::FootholdInput in = footholdInput(body);
-  body_pitch_ = body.pitch;
   for (Leg leg : kAllLegs) {
     const int l = legIndex(leg);
     if (held_[l]) {  // halted: mid-stance for the estimator's contact trust
@@ -115,12 +114,12 @@ void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_wo
       held_[l] = halting_;
       continue;
     }
-    updateSwing(leg, t, tg, feet_world, in);
+    updateSwing(leg, t, tg, feet_world, in, body.pitch);
   }
 }
 
 void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array<Vec3, kNumLegs>& feet_world,
-                                  const planning::FootholdInput& in) {
+                                  const planning::FootholdInput& in, double body_pitch) {
   const int l = legIndex(leg);
   LegTarget& target = targets_[l];
   const double progress = gait_.swingProgress(leg, tg);
@@ -136,7 +135,7 @@ void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array
     const Vec3 down(0.0, 0.0, foot_radius_);
     swings_[l]->setClearance(terrain_->highestGroundBetween(swings_[l]->liftoff() - down, touchdown - down) +
                              foot_radius_);
-    const double hip_z = in.position_world.z() - footholds_.nominal(leg).x() * std::sin(body_pitch_);
+    const double hip_z = in.position_world.z() - footholds_.nominal(leg).x() * std::sin(body_pitch);
     swings_[l]->setCeiling(hip_z - kMinHipToFoot, kMinClearance);
   }
   const double since_liftoff = t - liftoff_time_[l];

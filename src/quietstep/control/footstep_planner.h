@@ -95,7 +95,7 @@ class FootstepPlanner {
   // The foot-centre touchdown: the Raibert foothold on the terrain (the ground height in .z() of `ground`).
   Vec3 foothold(Leg leg, const planning::FootholdInput& in, double time_to_touchdown, double* ground = nullptr) const;
   void updateSwing(Leg leg, double t, double tg, const std::array<Vec3, kNumLegs>& feet_world,
-                   const planning::FootholdInput& in);
+                   const planning::FootholdInput& in, double body_pitch);
   void predictHalting(double tg, int horizon, double dt, gait::ContactTable& contacts,
                       std::vector<std::array<Vec3, kNumLegs>>& feet) const;
   void enterStance(Leg leg, double progress, const Vec3& foot_world);
@@ -116,7 +116,6 @@ class FootstepPlanner {
   std::array<double, kNumLegs> planned_ground_{};  // of the swing's touchdown
   const FootholdTerrain* terrain_ = nullptr;
   bool halting_ = false;
-  double body_pitch_ = 0.0;
   std::array<bool, kNumLegs> held_{};  // halting: this foot is down and stays down
 };
 

@@ -54,6 +54,11 @@ Vec12 standPose(const StandUpConfig& c) {
 
 double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
+// The body's forward direction on the ground plane (world frame, unit).
+Vec3 headingWorld(const RobotState& state) {
+  return so3::rotationZ(so3::rollPitchYaw(state.rotation()).z()) * Vec3::UnitX();
+}
+
 // The gait phase at which `leg` starts its swing (its cycle phase reaches the duty factor).
 double firstSwingPhase(const gait::GaitSchedule& gait, Leg leg) {
   const double p = gait.params().duty_factor - gait.params().phase_offsets[legIndex(leg)];
@@ -242,7 +247,7 @@ void LocomotionController::onModeEntered(double t, const RobotState& state) {
 // the heading. Chosen by measurement (E5 course, 10 seeds): the stair walk's own order (a rear foot
 // first) failed 3 of 10, either fixed front foot first 1 of 10, the front foot further back first 2 of 10.
 Leg LocomotionController::foremostFrontLeg(const RobotState& state) const {
-  const Vec3 heading = so3::rotationZ(so3::rollPitchYaw(state.rotation()).z()) * Vec3::UnitX();
+  const Vec3 heading = headingWorld(state);
   return model_->footPosition(Leg::FR).dot(heading) >= model_->footPosition(Leg::FL).dot(heading) ? Leg::FR : Leg::FL;
 }
 
@@ -252,13 +257,10 @@ bool LocomotionController::walkWanted() const { return walk_requested_ && !stair
 void LocomotionController::updateStairGuide(const RobotState& state) {
   if (!stair_guide_) return;
   behavior::StairObservation obs;
-  for (Leg leg : kAllLegs) {
-    obs.ground_height[legIndex(leg)] = footsteps_->groundHeight(leg);
-    obs.stance[legIndex(leg)] = footsteps_->target(leg).stance;
-  }
+  for (Leg leg : kAllLegs) obs.ground_height[legIndex(leg)] = footsteps_->groundHeight(leg);
   obs.standing = fsm_.mode() == behavior::Mode::kStand;
   const Vec3 front_mid = 0.5 * (model_->footPosition(Leg::FR) + model_->footPosition(Leg::FL));
-  const Vec3 heading = so3::rotationZ(so3::rollPitchYaw(state.rotation()).z()) * Vec3::UnitX();
+  const Vec3 heading = headingWorld(state);
   obs.profile = map_terrain_->profile(front_mid, heading, config_.terrain.guide.approach_distance + 0.2,
                                       obs.profile_spacing);
   obs.go = go_event_;
@@ -291,12 +293,13 @@ void LocomotionController::followTerrain() {
 BodyMotion LocomotionController::bodyMotion(const RobotState& state) const {
   BodyMotion body;
   body.position_world = state.position_world;
-  body.yaw = so3::rollPitchYaw(state.rotation()).z();
+  const Vec3 rpy = so3::rollPitchYaw(state.rotation());
+  body.yaw = rpy.z();
   body.velocity_world = state.velocity_world;
   body.command = command_filter_.current();
   body.com_height = config_.body_height;
   body.foot_center_height = ground_height_ + model_->legGeometry(Leg::FR).foot_radius;
-  body.pitch = so3::rollPitchYaw(state.rotation()).y();
+  body.pitch = rpy.y();
   return body;
 }
 
