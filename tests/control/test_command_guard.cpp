@@ -12,6 +12,7 @@
 #include "quietstep/control/locomotion_controller.h"
 #include "quietstep/control/mpc_factory.h"
 #include "quietstep/model/robot_model.h"
+#include "support/scripted_estimator.h"
 #include "support/test_paths.h"
 
 namespace quietstep::control {
@@ -314,16 +315,7 @@ TEST(CommandGuard, SafetyKeysAreReadAndValidated) {
 }
 
 // The controller with a scripted state estimate (the sensor samples drive the guard).
-class ScriptedEstimator final : public estimation::StateEstimator {
- public:
-  explicit ScriptedEstimator(RobotState* state) : state_(state) {}
-  std::string name() const override { return "scripted"; }
-  bool update(const SensorData&, const estimation::ContactExpectation&) override { return true; }
-  const RobotState& state() const override { return *state_; }
-
- private:
-  RobotState* state_;
-};
+using testing_support::ScriptedEstimator;
 
 class GuardedController : public ::testing::Test {
  protected:
