@@ -138,6 +138,34 @@ TEST(Scenario, ErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(configErrorOf([] { scenarioFromYaml(YAML::Load("command: [{t: 1}, {t: 0}]"), "f"); }).find("increase"),
             std::string::npos);
+  // Operator cues, the camera, the stair terrain.
+  EXPECT_NE(configErrorOf([] { scenarioFromYaml(YAML::Load("operator: [{t: 1, command: jump}]"), "f"); })
+                .find("operator[0].command"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf([] {
+              scenarioFromYaml(YAML::Load("operator: [{t: 5, command: go}, {t: 2, command: stop}]"), "f");
+            }).find("operator[1].t"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf([] { scenarioFromYaml(YAML::Load("operator: {t: 1}"), "f"); }).find("operator must be a list"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf([] { scenarioFromYaml(YAML::Load("camera: {enabled: true, fps: 30}"), "f"); })
+                .find("camera.fps"),
+            std::string::npos);
+  EXPECT_NE(configErrorOf([] { scenarioFromYaml(YAML::Load("terrain: {type: stairs, rise: 0.5}"), "f"); })
+                .find("terrain.rise"),
+            std::string::npos);
+  const RunOptions o = scenarioFromYaml(
+      YAML::Load("camera: {enabled: true, rate: 15}\noperator: [{t: 8, command: go}]\n"
+                 "terrain: {type: course, rise: 0.12, tread: 0.5, jitter: true}"),
+      "f");
+  EXPECT_TRUE(o.camera);
+  EXPECT_DOUBLE_EQ(o.camera_config.rate, 15.0);
+  ASSERT_EQ(o.operator_events.size(), 1u);
+  EXPECT_EQ(o.operator_events[0].command, "go");
+  EXPECT_DOUBLE_EQ(o.operator_events[0].time, 8.0);
+  EXPECT_EQ(o.terrain.type, "course");
+  EXPECT_DOUBLE_EQ(o.terrain.rise, 0.12);
+  EXPECT_TRUE(o.terrain.jitter);
 }
 
 TEST(Scenario, ShippedScenarioFilesLoad) {
