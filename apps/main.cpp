@@ -58,7 +58,7 @@ quietstep::sim::RunOptions scenarioOptions(const CLI::App& run, const std::strin
   o.video_path = cli.video_path;
   if (run.count("--duration")) o.duration = cli.duration;
   if (run.count("--controller")) o.controller = cli.controller;
-  if (run.count("--seed")) o.seed = cli.seed;
+  if (run.count("--seed")) o.seed = o.camera_config.seed = cli.seed;  // as sensors.seed in the file
   if (run.count("--estimator")) o.estimator = cli.estimator;
   return o;
 }

@@ -1,6 +1,8 @@
 // StairGuide: the guide-dog stair sequence on synthetic observations with known answers.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "quietstep/behavior/stair_guide.h"
 
 namespace quietstep::behavior {
@@ -30,10 +32,28 @@ TEST(StairGuide, RunsTheWholeSequence) {
   d = guide.update(observe({0, 0, 0, 0}, 0.0, 0.6, 0.13));
   EXPECT_EQ(guide.phase(), StairPhase::kApproach);
   EXPECT_DOUBLE_EQ(d.max_speed, StairGuideConfig{}.approach_speed);
-  // The first front foot's ground is on the step: stop.
+  // The step within 0.25 m of the front feet: plant the feet and stand before it.
+  d = guide.update(observe({0, 0, 0, 0}, 0.0, 0.2, 0.13));
+  EXPECT_EQ(guide.phase(), StairPhase::kStepOn);
+  EXPECT_TRUE(d.stop);
+  EXPECT_TRUE(d.plant_now);
+  // Standing: step on with the stair gait, at the climb speed.
+  StairObservation standing = observe({0, 0, 0, 0}, 0.0, 0.2, 0.13);
+  standing.standing = true;
+  d = guide.update(standing);
+  EXPECT_EQ(guide.phase(), StairPhase::kStepOn);
+  EXPECT_FALSE(d.stop);
+  EXPECT_TRUE(d.stair_gait);
+  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideConfig{}.climb_speed);
+  // The first front foot's ground is on the step: walk on until the other one is up too.
   d = guide.update(observe({0.13, 0, 0, 0}, 0.13));
   EXPECT_EQ(guide.phase(), StairPhase::kPauseAtStep);
+  EXPECT_FALSE(d.stop);
+  EXPECT_TRUE(d.stair_gait);
+  // Both front feet up: plant the feet at once.
+  d = guide.update(observe({0.13, 0.13, 0, 0}, 0.13));
   EXPECT_TRUE(d.stop);
+  EXPECT_TRUE(d.plant_now);
   // "go" before the robot stands is ignored; standing, it starts the climb with the stair gains.
   StairObservation o = observe({0.13, 0.13, 0, 0}, 0.13);
   o.go = true;
@@ -59,6 +79,55 @@ TEST(StairGuide, RunsTheWholeSequence) {
   guide.update(observe({0.0, 0.01, 0.0, 0.01}, 0.0));
   EXPECT_EQ(guide.phase(), StairPhase::kWalking);
   EXPECT_NEAR(guide.floorHeight(), 0.005, 1e-12);
+}
+
+// A step the map saw only when a front foot was already on it: straight to the pause, walking on
+// at the approach speed (in the walking gait) until both front feet are up.
+TEST(StairGuide, AStepSeenLateGoesStraightToThePause) {
+  StairGuide guide;
+  guide.update(observe({0, 0, 0, 0}, 0.0, 0.6, 0.13));
+  guide.update(observe({0, 0, 0, 0}, 0.0, 0.6, 0.13));
+  ASSERT_EQ(guide.phase(), StairPhase::kApproach);
+  StairDecision d = guide.update(observe({0, 0.13, 0, 0}, 0.13));
+  EXPECT_EQ(guide.phase(), StairPhase::kPauseAtStep);
+  EXPECT_FALSE(d.stop);
+  EXPECT_FALSE(d.stair_gait);
+  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideConfig{}.approach_speed);
+  d = guide.update(observe({0.13, 0.13, 0, 0}, 0.13));
+  EXPECT_TRUE(d.stop && d.plant_now);
+}
+
+// A riser 0.5 m ahead at an angle a to the heading (rotated to the left by a) crosses the line 0.25 m
+// to the left at 0.5 - 0.25 tan a and the one to the right at 0.5 + 0.25 tan a: the guide turns left
+// at align_gain * a (to within the 2 cm cells), not at all for one cell's difference, and not when walking.
+StairObservation edgeAtAngle(double angle) {
+  StairObservation o = observe({0, 0, 0, 0}, 0.0, 0.5, 0.13);
+  for (double side : {1.0, -1.0}) {
+    std::vector<std::optional<double>>& p = side > 0 ? o.profile_left : o.profile_right;
+    const double crossing = 0.5 - side * o.profile_offset * std::tan(angle);
+    for (int i = 0; i <= 60; ++i) p.push_back(i * o.profile_spacing_sides >= crossing - 1e-9 ? 0.13 : 0.0);
+  }
+  return o;
+}
+
+TEST(StairGuide, SquaresUpToTheEdgeAhead) {
+  const StairGuideConfig config;
+  StairGuide guide;
+  guide.update(edgeAtAngle(0.1));
+  const StairDecision d = guide.update(edgeAtAngle(0.1));
+  ASSERT_EQ(guide.phase(), StairPhase::kApproach);
+  ASSERT_TRUE(d.yaw_rate.has_value());
+  EXPECT_NEAR(*d.yaw_rate, config.align_gain * 0.1, config.align_gain * 0.04);
+  EXPECT_LT(*guide.update(edgeAtAngle(-0.1)).yaw_rate, 0.0);                           // to the right
+  EXPECT_DOUBLE_EQ(*guide.update(edgeAtAngle(0.01)).yaw_rate, 0.0);  // one cell apart
+  EXPECT_DOUBLE_EQ(*guide.update(edgeAtAngle(0.5)).yaw_rate, 0.0);   // not an edge to trust
+  StairGuideConfig slow;
+  slow.align_max_rate = 0.05;
+  StairGuide limited(slow);
+  limited.update(edgeAtAngle(0.2));
+  EXPECT_DOUBLE_EQ(*limited.update(edgeAtAngle(0.2)).yaw_rate, 0.05);
+  StairGuide walking;
+  EXPECT_FALSE(walking.update(observe({0, 0, 0, 0}, 0.0)).yaw_rate.has_value());
 }
 
 TEST(StairGuide, UnknownCellsAndSmallBumpsAreNotSteps) {

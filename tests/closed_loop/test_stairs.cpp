@@ -100,10 +100,18 @@ TEST(StairPerception, MapOfTheStairsIsAccurateWithinOneAndAHalfMetres) {
 
 // The guide-dog sequence on the course: walk to the stairs, stop with both front feet on the first
 // step and the rear feet on the floor, climb on "go", stop on the landing before the ramp, descend on
-// the second "go" -- without falling.
-TEST(StairGuide, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
+// the second "go" -- without falling. Parameter 0: the paper's course as drawn; 1..10: the stair
+// dimensions and the start pose jittered from the seed (sim/terrain.h), with the sensor noise, biases
+// and depth noise drawn from the same seed.
+class StairGuideCourse : public ::testing::TestWithParam<unsigned> {};
+
+TEST_P(StairGuideCourse, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
   RunOptions o = stairProfile();
   o.terrain = course();
+  if (GetParam() > 0) {
+    o.terrain.jitter = true;
+    o.terrain.seed = o.seed = o.camera_config.seed = GetParam();
+  }
   o.speed = 0.6;
   o.duration = 45.0;
   o.operator_events = {{8.0, "go"}, {28.0, "go"}};
@@ -140,9 +148,13 @@ TEST(StairGuide, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
   EXPECT_TRUE(checked_top_pause);
   EXPECT_EQ(s.stair_pauses, 2.0);
   EXPECT_GT(s.max_trunk_z_m, g.steps * g.rise + 0.25);  // climbed to the landing
+  // Down the ramp (along x: the structure's jittered yaw of at most 3 degrees moves its end by < 1 cm).
   const double ramp_end = g.start + (g.steps - 1) * g.tread + g.landing + g.steps * g.rise / std::tan(g.ramp_slope);
-  EXPECT_GT(s.final_x_m, ramp_end - 0.3);  // down the ramp
+  EXPECT_GT(s.final_x_m, ramp_end - 0.3);
 }
+
+INSTANTIATE_TEST_SUITE_P(Seeds, StairGuideCourse, ::testing::Range(0u, 11u));
 
 }  // namespace
 }  // namespace quietstep::sim
+

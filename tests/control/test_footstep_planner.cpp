@@ -134,13 +134,36 @@ TEST_F(FootstepPlannerTest, HaltPlantsEveryFootAndStopsTheGait) {
   EXPECT_FALSE(planner_.halting());
 }
 
-// A terrain that is a 13 cm step at x = 0.3 (the tread from x = 0.3 on).
+// A halt early in a swing puts the foot back where it lifted off; late in the swing it lands on its
+// foothold (moving at 0.5 m/s, FL's foothold is ahead of where it lifted).
+TEST_F(FootstepPlannerTest, AHaltEarlyInASwingLandsTheFootWhereItLiftedOff) {
+  for (double halt_progress : {0.2, 0.7}) {
+    const std::array<Vec3, kNumLegs> feet = nominalFeet();
+    planner_.reset(0.0, feet);
+    double t = 0.001;
+    for (; t < halt_progress * 0.25; t += 0.002) planner_.update(t, feet, Vec4::Zero(), movingBody(0.5));
+    ASSERT_GT(planner_.target(Leg::FL).touchdown_world.x(), feet[legIndex(Leg::FL)].x() + 0.05);
+    planner_.requestHalt();
+    for (; t < 0.248; t += 0.002) planner_.update(t, feet, Vec4::Zero(), movingBody(0.5));
+    ASSERT_FALSE(planner_.target(Leg::FL).stance);
+    const Vec3 landing = planner_.target(Leg::FL).touchdown_world;
+    if (halt_progress < 0.5)
+      EXPECT_LT((landing - feet[legIndex(Leg::FL)]).norm(), 1e-12);
+    else  // a foothold ahead, as planned (re-planned as the swing goes on)
+      EXPECT_GT(landing.x(), feet[legIndex(Leg::FL)].x() + 0.05);
+  }
+}
+
+// A terrain that is a 13 cm step at x = riser (the tread from there on).
 class StepTerrain final : public FootholdTerrain {
  public:
-  Vec3 landing(Leg, const Vec3& n) const override { return Vec3(n.x(), n.y(), n.x() >= 0.3 ? 0.13 : 0.0); }
-  double highestGroundBetween(const Vec3& a, const Vec3& b) const override {
-    return std::max(a.x(), b.x()) >= 0.3 ? 0.13 : 0.0;
-  }
+  Vec3 landing(Leg, const Vec3& n) const override { return Vec3(n.x(), n.y(), height(n.x())); }
+  double highestGroundBetween(const Vec3& a, const Vec3& b) const override { return height(std::max(a.x(), b.x())); }
+  std::optional<double> heightAt(double x, double) const override { return height(x); }
+  double riser = 0.3;
+
+ private:
+  double height(double x) const { return x >= riser ? 0.13 : 0.0; }
 };
 
 // On terrain the touchdown height, the ground under each foot and the swing apex follow the map.
@@ -170,6 +193,54 @@ TEST_F(FootstepPlannerTest, TerrainSetsTouchdownHeightGroundAndApex) {
   planner_.update(0.01, feet, Vec4::Zero(), body);
   planner_.update(0.35 * 0.25, feet, Vec4::Zero(), body);
   EXPECT_NEAR(planner_.target(Leg::FL).position_world.z(), 0.15 + 0.08, 1e-9);
+}
+
+// A landing that moves onto another level is taken early in a swing, not after 30 % of it (the apex
+// was set for the old level); a landing on the same level is still re-planned.
+TEST_F(FootstepPlannerTest, ALandingOnAnotherLevelIsTakenOnlyEarlyInTheSwing) {
+  StepTerrain terrain;
+  planner_.setTerrain(&terrain);
+  const std::array<Vec3, kNumLegs> feet = nominalFeet();
+  for (double switch_progress : {0.1, 0.4}) {
+    terrain.riser = 0.3;  // FL (trot: swings first) aims at x = 0.19, on the floor
+    planner_.reset(0.0, feet);
+    planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+    EXPECT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), 0.02, 1e-12);
+    terrain.riser = 0.1;  // now the step is under FL's landing
+    planner_.update(switch_progress * 0.25, feet, Vec4::Zero(), movingBody(0.0));
+    const double expected = switch_progress < 0.3 ? 0.15 : 0.02;
+    EXPECT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), expected, 1e-12) << "at " << switch_progress;
+  }
+  // Same level: the landing still follows the body (a lateral command moves it sideways).
+  terrain.riser = 0.3;
+  planner_.reset(0.0, feet);
+  planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+  const double y0 = planner_.target(Leg::FL).touchdown_world.y();
+  BodyMotion sideways = movingBody(0.0);
+  sideways.velocity_world.y() = sideways.command.vy = 0.3;
+  planner_.update(0.4 * 0.25, feet, Vec4::Zero(), sideways);
+  EXPECT_GT(planner_.target(Leg::FL).touchdown_world.y(), y0 + 0.01);
+}
+
+// The ground under a stance foot is the map's height where the foot touched down: a foot aimed at
+// the step that lands short of the riser stands on the floor.
+TEST_F(FootstepPlannerTest, TheGroundUnderAStanceFootIsWhereItTouchedDown) {
+  StepTerrain terrain;
+  terrain.riser = 0.1;
+  planner_.setTerrain(&terrain);
+  std::array<Vec3, kNumLegs> feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+  ASSERT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), 0.15, 1e-12);  // aimed at the tread
+  feet[legIndex(Leg::FL)].x() = 0.05;                                       // but lands before the riser
+  planner_.update(0.26, feet, Vec4::Zero(), movingBody(0.0));
+  ASSERT_TRUE(planner_.target(Leg::FL).stance);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.0, 1e-12);
+  feet[legIndex(Leg::FL)].x() = 0.12;  // the next time just past it: on the tread
+  planner_.update(0.6, feet, Vec4::Zero(), movingBody(0.0));
+  planner_.update(0.76, feet, Vec4::Zero(), movingBody(0.0));
+  ASSERT_TRUE(planner_.target(Leg::FL).stance);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.13, 1e-12);
 }
 
 TEST(MpcProblemBuilder, ConvertsTrunkReferencesToTheComAndFeetToContactPoints) {

@@ -11,6 +11,7 @@ std::string_view toString(StairPhase phase) {
   switch (phase) {
     case StairPhase::kWalking: return "walking";
     case StairPhase::kApproach: return "approach";
+    case StairPhase::kStepOn: return "step_on";
     case StairPhase::kPauseAtStep: return "pause_at_step";
     case StairPhase::kClimb: return "climb";
     case StairPhase::kPauseAtTop: return "pause_at_top";
@@ -25,12 +26,16 @@ void validate(const StairGuideConfig& c) {
   };
   positive(c.approach_distance, "approach_distance");
   positive(c.approach_speed, "approach_speed");
+  positive(c.step_on_distance, "step_on_distance");
   positive(c.climb_speed, "climb_speed");
   positive(c.descend_speed, "descend_speed");
   positive(c.min_rise, "min_rise");
   positive(c.min_drop, "min_drop");
   positive(c.top_stop_distance, "top_stop_distance");
   positive(c.level_tolerance, "level_tolerance");
+  if (!(c.align_gain >= 0.0 && std::isfinite(c.align_gain)))
+    throw std::invalid_argument("stairs.align_gain must be >= 0");
+  positive(c.align_max_rate, "align_max_rate");
 }
 
 StairGuide::StairGuide(StairGuideConfig config) : config_(config) { validate(config_); }
@@ -43,6 +48,14 @@ double meanOf(const std::array<double, kNumLegs>& h, Leg a, Leg b) { return 0.5 
 bool onOneLevel(const StairObservation& obs, double tolerance) {
   const auto [lo, hi] = std::minmax_element(obs.ground_height.begin(), obs.ground_height.end());
   return *hi - *lo < tolerance;
+}
+
+// Distance along a profile to the first cell off the level `front` by more than `step`.
+std::optional<double> distanceToEdge(const std::vector<std::optional<double>>& profile, double spacing, double front,
+                                     double step) {
+  for (size_t i = 0; i < profile.size(); ++i)
+    if (profile[i] && std::abs(*profile[i] - front) > step) return i * spacing;
+  return std::nullopt;
 }
 
 }  // namespace
@@ -59,6 +72,25 @@ std::optional<double> StairGuide::distanceToDrop(const StairObservation& obs, do
   return std::nullopt;
 }
 
+// The edge ahead crosses the left line at dl and the right one at dr: its normal is at
+// atan2(dr - dl, 2 offset) to the left of the heading. Turn toward it, but not for a difference of
+// one map cell (2 cm over 0.5 m: 2.3 degrees); an edge more than 20 degrees off is not trusted (a side
+// wall, a corner).
+std::optional<double> StairGuide::alignRate(const StairObservation& obs) const {
+  constexpr double kMaxAngle = 0.35;  // rad
+  const std::array<double, kNumLegs>& h = obs.ground_height;
+  const double front = meanOf(h, Leg::FR, Leg::FL);
+  const double spacing = obs.profile_spacing_sides;
+  const auto dl = distanceToEdge(obs.profile_left, spacing, front, config_.min_drop);
+  const auto dr = distanceToEdge(obs.profile_right, spacing, front, config_.min_drop);
+  if (!dl || !dr) return std::nullopt;
+  const double angle = std::atan2(*dr - *dl, 2.0 * obs.profile_offset);
+  if (std::abs(angle) > kMaxAngle) return std::nullopt;
+  const bool one_cell = std::abs(*dr - *dl) <= spacing + 1e-9;  // the map's resolution, not an angle
+  const double rate = one_cell ? 0.0 : config_.align_gain * angle;
+  return std::clamp(rate, -config_.align_max_rate, config_.align_max_rate);
+}
+
 void StairGuide::advance(const StairObservation& obs) {
   const std::array<double, kNumLegs>& h = obs.ground_height;
   const double front = meanOf(h, Leg::FR, Leg::FL), rear = meanOf(h, Leg::RR, Leg::RL);
@@ -69,11 +101,22 @@ void StairGuide::advance(const StairObservation& obs) {
       if (rise && *rise < config_.approach_distance) phase_ = StairPhase::kApproach;
       break;
     }
-    case StairPhase::kApproach:
-      // The first front foot up: stop; the other front foot finishes its steps onto the tread.
+    case StairPhase::kApproach: {
+      const std::optional<double> rise = distanceToRise(obs, front);
+      if (on_step(Leg::FR) || on_step(Leg::FL)) {
+        phase_ = StairPhase::kPauseAtStep;  // the map saw the step late: already on it
+      } else if (rise && *rise < config_.step_on_distance) {
+        phase_ = StairPhase::kStepOn;
+        stood_at_step_ = false;
+      }
+      break;
+    }
+    case StairPhase::kStepOn:
+      if (obs.standing) stood_at_step_ = true;
       if (on_step(Leg::FR) || on_step(Leg::FL)) phase_ = StairPhase::kPauseAtStep;
       break;
     case StairPhase::kPauseAtStep:
+      front_feet_up_ = on_step(Leg::FR) && on_step(Leg::FL);
       if (obs.standing && obs.go) phase_ = StairPhase::kClimb;
       break;
     case StairPhase::kClimb: {
@@ -94,13 +137,27 @@ void StairGuide::advance(const StairObservation& obs) {
 // What each phase asks of the controller.
 StairDecision StairGuide::decision() const {
   StairDecision d;
+  if (phase_ != StairPhase::kWalking) d.yaw_rate = align_rate_.value_or(0.0);
   switch (phase_) {
     case StairPhase::kWalking: break;
     case StairPhase::kApproach: d.max_speed = config_.approach_speed; break;
-    case StairPhase::kPauseAtStep: d.stop = true; break;
+    case StairPhase::kStepOn:
+      if (!stood_at_step_) {
+        d.stop = d.plant_now = true;
+        break;
+      }
+      d.max_speed = config_.climb_speed;
+      d.stair_gains = d.stair_gait = true;
+      break;
+    case StairPhase::kPauseAtStep:
+      // Until the second front foot is up the robot walks on (with the stair gait after a step-on).
+      d.stop = d.plant_now = front_feet_up_;
+      d.max_speed = stood_at_step_ ? config_.climb_speed : config_.approach_speed;
+      d.stair_gains = d.stair_gait = stood_at_step_;
+      break;
     case StairPhase::kClimb:
       d.max_speed = config_.climb_speed;
-      d.stair_gains = true;
+      d.stair_gains = d.stair_gait = true;
       break;
     case StairPhase::kPauseAtTop:
       d.stop = true;
@@ -108,7 +165,7 @@ StairDecision StairGuide::decision() const {
       break;
     case StairPhase::kDescend:
       d.max_speed = config_.descend_speed;
-      d.stair_gains = true;
+      d.stair_gains = d.stair_gait = true;
       break;
   }
   return d;
@@ -117,6 +174,7 @@ StairDecision StairGuide::decision() const {
 StairDecision StairGuide::update(const StairObservation& obs) {
   if (!floor_known_) latchFloor(obs);
   advance(obs);
+  align_rate_ = alignRate(obs);
   // The floor is the level the robot walks on between stairs.
   if (phase_ == StairPhase::kWalking && onOneLevel(obs, config_.level_tolerance)) latchFloor(obs);
   return decision();

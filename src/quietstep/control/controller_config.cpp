@@ -79,12 +79,15 @@ void readTerrain(ConfigReader r, TerrainConfig& t) {
     ConfigReader g = r.child("guide");
     g.read("approach_distance", t.guide.approach_distance, 0.2, 3.0);
     g.read("approach_speed", t.guide.approach_speed, 0.05, 1.0);
+    g.read("step_on_distance", t.guide.step_on_distance, 0.05, 1.0);
     g.read("climb_speed", t.guide.climb_speed, 0.05, 1.0);
     g.read("descend_speed", t.guide.descend_speed, 0.05, 1.0);
     g.read("min_rise", t.guide.min_rise, 0.01, 0.2);
     g.read("min_drop", t.guide.min_drop, 0.01, 0.2);
     g.read("top_stop_distance", t.guide.top_stop_distance, 0.05, 2.0);
     g.read("level_tolerance", t.guide.level_tolerance, 0.005, 0.1);
+    g.read("align_gain", t.guide.align_gain, 0.0, 5.0);
+    g.read("align_max_rate", t.guide.align_max_rate, 0.01, 1.0);
     g.rejectUnknownKeys();
   }
   readGait(r.child("stair_gait"), t.stair_gait, {"trot", "walk"});
@@ -259,9 +262,11 @@ std::string echo(const ControllerConfig& c) {
     << ", stair_guide: " << (t.stair_guide ? "true" : "false") << ", search_radius: " << t.search_radius << ", min_edge_distance: " << t.min_edge_distance
     << ", stair_min_normal_force: " << t.stair_min_normal_force
     << ", guide: {approach_distance: " << t.guide.approach_distance << ", approach_speed: " << t.guide.approach_speed
+    << ", step_on_distance: " << t.guide.step_on_distance
     << ", climb_speed: " << t.guide.climb_speed << ", descend_speed: " << t.guide.descend_speed
     << ", min_rise: " << t.guide.min_rise << ", min_drop: " << t.guide.min_drop
     << ", top_stop_distance: " << t.guide.top_stop_distance << ", level_tolerance: " << t.guide.level_tolerance
+    << ", align_gain: " << t.guide.align_gain << ", align_max_rate: " << t.guide.align_max_rate
     << "}, stair_gait: {type: " << t.stair_gait.type << ", swing_time: " << t.stair_gait.swing_time
     << ", stance_time: " << t.stair_gait.stance_time << "}, stair_stance_gains: {kp: " << t.stair_stance_gains.kp.transpose().format(row)
     << ", kd: " << t.stair_stance_gains.kd.transpose().format(row)

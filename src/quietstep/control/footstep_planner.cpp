@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace quietstep::control {
 
@@ -13,6 +14,13 @@ constexpr double kFreezeSwingProgress = 0.6;
 // least this far above the highest ground on its way.
 constexpr double kMinHipToFoot = 0.18;
 constexpr double kMinClearance = 0.03;
+// On terrain a landing on another level is taken only early in the swing: the apex is set while the
+// foot lifts, and a late switch onto a step sent the foot into the riser (E5 course, terrain seed 1).
+constexpr double kLevelLockProgress = 0.3;
+constexpr double kSameLevel = 0.03;  // m, the elevation map's edge height
+// A halt puts a foot early in its swing back where it lifted off: at the pause on the first step a
+// front foot that had just lifted off the tread would otherwise land on its next foothold, below it.
+constexpr double kHaltReturnProgress = 0.5;
 }  // namespace
 
 FootstepPlanner::FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing,
@@ -33,9 +41,16 @@ void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_wor
     swings_[l].reset();
     early_contact_[l] = false;
     held_[l] = false;
+    back_to_liftoff_[l] = false;
     ground_height_[l] = planned_ground_[l] = feet_world[l].z() - foot_radius_;
   }
   halting_ = false;
+}
+
+void FootstepPlanner::requestHalt() {
+  halting_ = true;
+  for (int l = 0; l < kNumLegs; ++l)
+    back_to_liftoff_[l] = !targets_[l].stance && swings_[l].has_value() && targets_[l].swing_progress < kHaltReturnProgress;
 }
 
 bool FootstepPlanner::halted() const {
@@ -76,9 +91,10 @@ void FootstepPlanner::enterStance(Leg leg, double progress, const Vec3& foot_wor
   LegTarget& target = targets_[l];
   if (!target.stance) {  // touchdown: latch the foothold and the ground under it
     stance_foot_world_[l] = foot_world;
-    ground_height_[l] = planned_ground_[l];
+    ground_height_[l] = groundUnder(foot_world, planned_ground_[l]);
   }
   swings_[l].reset();
+  back_to_liftoff_[l] = false;
   target.stance = true;
   target.stance_progress = progress;
   target.swing_progress = 0.0;
@@ -90,6 +106,13 @@ void FootstepPlanner::enterStance(Leg leg, double progress, const Vec3& foot_wor
 bool FootstepPlanner::touchedDownEarly(Leg leg, double tg, double foot_force) const {
   return detection_.enabled && swings_[legIndex(leg)].has_value() &&
          gait_.swingProgress(leg, tg) >= detection_.min_swing_progress && foot_force >= detection_.force_threshold;
+}
+
+// A foot that met a riser or slid off a nosing is not on the ground it was aimed at: the map's height
+// where it is says where it stands (the estimator's foot-height measurement and the stair behaviour use it).
+double FootstepPlanner::groundUnder(const Vec3& foot_world, double planned) const {
+  const std::optional<double> z = terrain_ ? terrain_->heightAt(foot_world.x(), foot_world.y()) : std::nullopt;
+  return z ? *z : planned;
 }
 
 void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_world, const Vec4& foot_force,
@@ -124,8 +147,18 @@ void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array
   LegTarget& target = targets_[l];
   const double progress = gait_.swingProgress(leg, tg);
   const bool frozen = terrain_ != nullptr && swings_[l].has_value() && progress >= kFreezeSwingProgress;
-  const Vec3 touchdown =
-      frozen ? swings_[l]->touchdown() : foothold(leg, in, gait_.timeToTouchdown(leg, tg), &planned_ground_[l]);
+  double ground = planned_ground_[l];
+  Vec3 touchdown = frozen ? swings_[l]->touchdown() : foothold(leg, in, gait_.timeToTouchdown(leg, tg), &ground);
+  const bool other_level = std::abs(ground - planned_ground_[l]) > kSameLevel;
+  if (back_to_liftoff_[l]) {
+    touchdown = swings_[l]->liftoff();
+    ground = ground_height_[l];  // still the ground it lifted from
+  } else if (!frozen && terrain_ != nullptr && swings_[l].has_value() && progress >= kLevelLockProgress &&
+             other_level) {
+    touchdown = swings_[l]->touchdown();  // too late to reach another level
+    ground = planned_ground_[l];
+  }
+  planned_ground_[l] = ground;
   if (!swings_[l]) {  // lift-off: start a swing from where the foot is
     swings_[l].emplace(feet_world[l], touchdown, gait_.swingTime(), swing_params_);
     liftoff_time_[l] = t - progress * gait_.swingTime();

@@ -34,6 +34,8 @@ class FootholdTerrain {
   virtual Vec3 landing(Leg leg, const Vec3& nominal) const = 0;
   // The highest ground on the way between two ground points (-inf if nothing is known).
   virtual double highestGroundBetween(const Vec3& from, const Vec3& to) const = 0;
+  // The ground height at x, y (nullopt if unknown).
+  virtual std::optional<double> heightAt(double x, double y) const = 0;
 };
 
 // What the foothold planner needs about the body, refreshed every tick.
@@ -69,11 +71,13 @@ class FootstepPlanner {
   // Terrain-aware footholds (nullptr: flat ground). Not owned; must outlive the planner's use.
   void setTerrain(const FootholdTerrain* terrain) { terrain_ = terrain; }
   // Stopping without a stumble: from now on a foot in stance stays down and a swinging foot
-  // finishes its swing and stays down; halted() once every foot is down. setGait() clears it.
-  void requestHalt() { halting_ = true; }
+  // finishes its swing and stays down -- back where it lifted off if it is in the first half of its
+  // swing; halted() once every foot is down. setGait() clears it.
+  void requestHalt();
   bool halting() const { return halting_; }
   bool halted() const;
-  // Ground height under a leg's stance foothold, or under its planned touchdown in swing.
+  // Ground height under a leg's stance foot (in swing: under the foot it lifted). On terrain it is the
+  // map's height where the foot touched down, which is not always where it was aimed.
   double groundHeight(Leg leg) const { return ground_height_[legIndex(leg)]; }
   // Advances to time t with the measured feet, foot forces and the body motion.
   void update(double t, const std::array<Vec3, kNumLegs>& feet_world, const Vec4& foot_force, const BodyMotion& body);
@@ -100,6 +104,7 @@ class FootstepPlanner {
                       std::vector<std::array<Vec3, kNumLegs>>& feet) const;
   void enterStance(Leg leg, double progress, const Vec3& foot_world);
   bool touchedDownEarly(Leg leg, double tg, double foot_force) const;
+  double groundUnder(const Vec3& foot_world, double planned) const;
 
   gait::GaitSchedule gait_;
   planning::SwingParams swing_params_;
@@ -117,6 +122,7 @@ class FootstepPlanner {
   const FootholdTerrain* terrain_ = nullptr;
   bool halting_ = false;
   std::array<bool, kNumLegs> held_{};  // halting: this foot is down and stays down
+  std::array<bool, kNumLegs> back_to_liftoff_{};  // halting: this swing lands where it lifted off
 };
 
 }  // namespace quietstep::control

@@ -233,8 +233,7 @@ void LocomotionController::onModeEntered(double t, const RobotState& state) {
       break;
     case behavior::Mode::kWalk: {
       // The stair phases start from a pause (stand), so the gait changes only here.
-      const behavior::StairPhase phase = stairPhase();
-      const bool stairs = phase == behavior::StairPhase::kClimb || phase == behavior::StairPhase::kDescend;
+      const bool stairs = stair_decision_.stair_gait;
       const gait::GaitSchedule gait = walkingGait(stairs ? config_.terrain.stair_gait : config_.gait);
       footsteps_->setGait(gait, t, feetWorld(), stairs ? firstSwingPhase(gait, foremostFrontLeg(state)) : 0.0);
       break;
@@ -261,19 +260,28 @@ void LocomotionController::updateStairGuide(const RobotState& state) {
   obs.standing = fsm_.mode() == behavior::Mode::kStand;
   const Vec3 front_mid = 0.5 * (model_->footPosition(Leg::FR) + model_->footPosition(Leg::FL));
   const Vec3 heading = headingWorld(state);
-  obs.profile = map_terrain_->profile(front_mid, heading, config_.terrain.guide.approach_distance + 0.2,
-                                      obs.profile_spacing);
+  const double length = config_.terrain.guide.approach_distance + 0.2;
+  obs.profile = map_terrain_->profile(front_mid, heading, length, obs.profile_spacing);
+  // The edge's angle: finer lines to the left and the right (the map's 2 cm cells).
+  obs.profile_spacing_sides = map_terrain_->map().config().resolution;
+  const Vec3 left = so3::rotationZ(0.5 * M_PI) * heading * obs.profile_offset;
+  obs.profile_left = map_terrain_->profile(front_mid + left, heading, length, obs.profile_spacing_sides);
+  obs.profile_right = map_terrain_->profile(front_mid - left, heading, length, obs.profile_spacing_sides);
   obs.go = go_event_;
   go_event_ = false;
   stair_decision_ = stair_guide_->update(obs);
 }
 
 // A stop while walking: slow down at the command filter's deceleration, then plant the feet
-// (FootstepPlanner::requestHalt); the behaviour FSM stands once every foot is down.
+// (FootstepPlanner::requestHalt); the behaviour FSM stands once every foot is down. At the first
+// step the stair behaviour plants them at once, when both front feet are up, and the body stops
+// over them.
 void LocomotionController::slowDownToHalt() {
+  if (footsteps_->halting()) return;
   const planning::VelocityCommand& c = command_filter_.current();
   const bool slow = std::abs(c.vx) < kHaltSpeed && std::abs(c.vy) < kHaltSpeed && std::abs(c.yaw_rate) < kHaltYawRate;
-  if (slow && !footsteps_->halting()) footsteps_->requestHalt();
+  if (stair_decision_.plant_now) command_filter_.reset();
+  if (slow || stair_decision_.plant_now) footsteps_->requestHalt();
 }
 
 // On terrain the body's reference height and pitch follow the ground under the feet: the mean
@@ -347,6 +355,7 @@ LowCommand LocomotionController::locomotionTick(double t, const RobotState& stat
   const bool walking = fsm_.mode() == behavior::Mode::kWalk, stopping = walking && !walkWanted();
   planning::VelocityCommand target = velocity_target_;
   target.vx = std::min(target.vx, stair_decision_.max_speed);
+  if (stair_decision_.yaw_rate) target.yaw_rate = *stair_decision_.yaw_rate;
   command_filter_.update(walking && !stopping ? target : zero, config_.control_dt);
   if (stopping) slowDownToHalt();
   info_.command = command_filter_.current();
@@ -390,6 +399,7 @@ LowCommand LocomotionController::wholeBodyCommand(const RobotState& state, const
   for (Leg leg : kAllLegs) {
     const LegTarget& target = footsteps_->target(leg);
     info_.foot_target_world[legIndex(leg)] = target.position_world;
+    info_.foot_touchdown_world[legIndex(leg)] = target.touchdown_world;
     if (target.stance) continue;
     wbc::LinearTarget foot{target.position_world, target.velocity_world, target.acceleration_world};
     tasks.push_back(wbc::footPositionTask(*model_, leg, foot, {config_.wbic.kp_foot, config_.wbic.kd_foot}));

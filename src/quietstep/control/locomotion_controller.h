@@ -38,6 +38,7 @@ struct TickInfo {
   Vec12 wbc_forces_world = Vec12::Zero();  // after the WBIC relaxation
   Vec12 tau_ff = Vec12::Zero();
   std::array<Vec3, kNumLegs> foot_target_world{};
+  std::array<Vec3, kNumLegs> foot_touchdown_world{};  // the planned touchdown (swing) or the foothold (stance)
   bool mpc_updated = false;
   double mpc_solve_time_s = 0.0;
   int mpc_qp_iterations = 0;

@@ -27,6 +27,7 @@ class MapTerrain final : public FootholdTerrain {
 
   Vec3 landing(Leg leg, const Vec3& nominal) const override;
   double highestGroundBetween(const Vec3& from, const Vec3& to) const override;
+  std::optional<double> heightAt(double x, double y) const override { return map_.height(x, y); }
 
   // Ground heights at `spacing` steps from `origin` (x, y) along the unit direction (x, y) of
   // `heading_world`, up to `length`; unknown cells are std::nullopt.

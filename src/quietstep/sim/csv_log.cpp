@@ -36,6 +36,9 @@ void CsvLog::writeHeader() {
   for (Leg leg : kAllLegs) out_ << ",ground_" << legName(leg);
   for (Leg leg : kAllLegs)
     for (const char* axis : {"x", "y", "z"}) out_ << ",foot_" << axis << "_" << legName(leg);
+  // The controller's planned touchdowns (swing) and footholds (stance), in its estimated world frame.
+  for (Leg leg : kAllLegs)
+    for (const char* axis : {"x", "y", "z"}) out_ << ",touchdown_" << axis << "_" << legName(leg);
   out_ << "\n";
 }
 
@@ -73,6 +76,8 @@ void CsvLog::writeEstimate(const TickSample& s) {
   for (int l = 0; l < kNumLegs; ++l) out_ << "," << s.info->ground_height[l];
   for (int l = 0; l < kNumLegs; ++l)
     for (int k = 0; k < 3; ++k) out_ << "," << s.truth->foot_position_world[l][k];
+  for (int l = 0; l < kNumLegs; ++l)
+    for (int k = 0; k < 3; ++k) out_ << "," << s.info->foot_touchdown_world[l][k];
   out_ << "\n";
 }
 
