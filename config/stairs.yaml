@@ -2,7 +2,7 @@
 # build the elevation map; footholds move to steppable ground (never on a stair edge), swing
 # feet clear the terrain between lift-off and touchdown, and the body's height and pitch follow
 # the ground under the feet. The guide-dog behaviour (behavior/stair_guide.h) slows down
-# before the first step, stops 25 cm before it, steps on with the stair walk, pauses with both
+# before the first step, stops about 30 cm before it, steps on with the stair walk, pauses with both
 # front feet on it, climbs on "go", pauses on the top landing before the down-ramp, and descends
 # on "go"; on the way it squares up to the edge ahead (the heading estimate drifts). On the stairs the joint gains are the
 # paper's stair gains: Kd 2 / 1 / 1 on hip / thigh / knee (foothold accuracy matters more than
@@ -25,7 +25,7 @@ terrain:
   perception: true
   stair_guide: true
   search_radius: 0.10
-  guide: {approach_distance: 1.0, approach_speed: 0.35, step_on_distance: 0.25, climb_speed: 0.2, descend_speed: 0.2}
+  guide: {approach_distance: 1.0, approach_speed: 0.35, step_on_distance: 0.45, climb_speed: 0.2, descend_speed: 0.2}
   # On the stairs a four-beat walk (three feet down): the trot rolled over its diagonal with the
   # body pitched up on the first step in simulation.
   stair_gait: {type: walk, swing_time: 0.25}

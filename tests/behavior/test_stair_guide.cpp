@@ -32,13 +32,13 @@ TEST(StairGuide, RunsTheWholeSequence) {
   d = guide.update(observe({0, 0, 0, 0}, 0.0, 0.6, 0.13));
   EXPECT_EQ(guide.phase(), StairPhase::kApproach);
   EXPECT_DOUBLE_EQ(d.max_speed, StairGuideConfig{}.approach_speed);
-  // The step within 0.25 m of the front feet: plant the feet and stand before it.
-  d = guide.update(observe({0, 0, 0, 0}, 0.0, 0.2, 0.13));
+  // The step within 0.45 m of the front feet: slow down and stand before it.
+  d = guide.update(observe({0, 0, 0, 0}, 0.0, 0.4, 0.13));
   EXPECT_EQ(guide.phase(), StairPhase::kStepOn);
   EXPECT_TRUE(d.stop);
-  EXPECT_TRUE(d.plant_now);
+  EXPECT_FALSE(d.plant_now);
   // Standing: step on with the stair gait, at the climb speed.
-  StairObservation standing = observe({0, 0, 0, 0}, 0.0, 0.2, 0.13);
+  StairObservation standing = observe({0, 0, 0, 0}, 0.0, 0.3, 0.13);
   standing.standing = true;
   d = guide.update(standing);
   EXPECT_EQ(guide.phase(), StairPhase::kStepOn);

@@ -137,7 +137,7 @@ TEST_F(FootstepPlannerTest, HaltPlantsEveryFootAndStopsTheGait) {
 // A halt early in a swing puts the foot back where it lifted off; late in the swing it lands on its
 // foothold (moving at 0.5 m/s, FL's foothold is ahead of where it lifted).
 TEST_F(FootstepPlannerTest, AHaltEarlyInASwingLandsTheFootWhereItLiftedOff) {
-  for (double halt_progress : {0.2, 0.7}) {
+  for (double halt_progress : {0.15, 0.6}) {
     const std::array<Vec3, kNumLegs> feet = nominalFeet();
     planner_.reset(0.0, feet);
     double t = 0.001;
@@ -147,7 +147,7 @@ TEST_F(FootstepPlannerTest, AHaltEarlyInASwingLandsTheFootWhereItLiftedOff) {
     for (; t < 0.248; t += 0.002) planner_.update(t, feet, Vec4::Zero(), movingBody(0.5));
     ASSERT_FALSE(planner_.target(Leg::FL).stance);
     const Vec3 landing = planner_.target(Leg::FL).touchdown_world;
-    if (halt_progress < 0.5)
+    if (halt_progress < 0.25)
       EXPECT_LT((landing - feet[legIndex(Leg::FL)]).norm(), 1e-12);
     else  // a foothold ahead, as planned (re-planned as the swing goes on)
       EXPECT_GT(landing.x(), feet[legIndex(Leg::FL)].x() + 0.05);

@@ -142,8 +142,8 @@ StairDecision StairGuide::decision() const {
     case StairPhase::kWalking: break;
     case StairPhase::kApproach: d.max_speed = config_.approach_speed; break;
     case StairPhase::kStepOn:
-      if (!stood_at_step_) {
-        d.stop = d.plant_now = true;
+      if (!stood_at_step_) {  // slowing down from the trot first: planted at once it swayed over (E5)
+        d.stop = true;
         break;
       }
       d.max_speed = config_.climb_speed;

@@ -2,7 +2,7 @@
 // The guide-dog stair behaviour (the paper's "Stair climbing"; trained guide dogs do the same):
 //
 //   walking --(a step ahead within approach_distance)--> approach (slow)
-//   approach --(the step within step_on_distance of the front feet)--> step_on: plant the feet, stand,
+//   approach --(the step within step_on_distance of the front feet)--> step_on: slow down, stand,
 //       then walk on with the stair gait (three feet down), so the front feet step up one at a time
 //   step_on --(a front foot lands on the first step)--> pause_at_step: walk on until the other front
 //       foot is up too, then plant the feet at once; the handler feels the harness tilt with both
@@ -29,7 +29,7 @@ std::string_view toString(StairPhase phase);
 struct StairGuideConfig {
   double approach_distance = 1.0;   // m from the front feet: slow down when a step is this close
   double approach_speed = 0.35;     // m/s, while approaching the first step
-  double step_on_distance = 0.25;   // m from the front feet: stop, then step on with the stair gait
+  double step_on_distance = 0.45;   // m from the front feet: stop, then step on with the stair gait
   double climb_speed = 0.35;        // m/s on the stairs
   double descend_speed = 0.35;      // m/s down the ramp
   double min_rise = 0.05;           // m, ground this much above the floor counts as a step

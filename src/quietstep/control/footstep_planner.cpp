@@ -20,7 +20,8 @@ constexpr double kLevelLockProgress = 0.3;
 constexpr double kSameLevel = 0.03;  // m, the elevation map's edge height
 // A halt puts a foot early in its swing back where it lifted off: at the pause on the first step a
 // front foot that had just lifted off the tread would otherwise land on its next foothold, below it.
-constexpr double kHaltReturnProgress = 0.5;
+// Only early: a foot reversing late in its swing while the body moves on leaves it without support.
+constexpr double kHaltReturnProgress = 0.25;
 }  // namespace
 
 FootstepPlanner::FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing,

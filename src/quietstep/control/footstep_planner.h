@@ -71,8 +71,8 @@ class FootstepPlanner {
   // Terrain-aware footholds (nullptr: flat ground). Not owned; must outlive the planner's use.
   void setTerrain(const FootholdTerrain* terrain) { terrain_ = terrain; }
   // Stopping without a stumble: from now on a foot in stance stays down and a swinging foot
-  // finishes its swing and stays down -- back where it lifted off if it is in the first half of its
-  // swing; halted() once every foot is down. setGait() clears it.
+  // finishes its swing and stays down -- back where it lifted off if it is in the first quarter of
+  // its swing; halted() once every foot is down. setGait() clears it.
   void requestHalt();
   bool halting() const { return halting_; }
   bool halted() const;
