@@ -79,6 +79,13 @@ TEST(StairGuide, RunsTheWholeSequence) {
   guide.update(observe({0.0, 0.01, 0.0, 0.01}, 0.0));
   EXPECT_EQ(guide.phase(), StairPhase::kWalking);
   EXPECT_NEAR(guide.floorHeight(), 0.005, 1e-12);
+  // A second staircase, seen only with a front foot on it: the pause walks on in the walking gait
+  // (nothing carried over from the first staircase's step-on).
+  guide.update(observe({0.0, 0.01, 0.0, 0.01}, 0.0, 0.6, 0.13));
+  ASSERT_EQ(guide.phase(), StairPhase::kApproach);
+  d = guide.update(observe({0.13, 0.01, 0.0, 0.01}, 0.13));
+  EXPECT_EQ(guide.phase(), StairPhase::kPauseAtStep);
+  EXPECT_FALSE(d.stair_gait);
 }
 
 // A step the map saw only when a front foot was already on it: straight to the pause, walking on

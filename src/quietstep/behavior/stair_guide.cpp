@@ -98,7 +98,10 @@ void StairGuide::advance(const StairObservation& obs) {
   switch (phase_) {
     case StairPhase::kWalking: {
       const std::optional<double> rise = distanceToRise(obs, front);
-      if (rise && *rise < config_.approach_distance) phase_ = StairPhase::kApproach;
+      if (rise && *rise < config_.approach_distance) {
+        phase_ = StairPhase::kApproach;
+        stood_at_step_ = false;
+      }
       break;
     }
     case StairPhase::kApproach: {
@@ -107,7 +110,6 @@ void StairGuide::advance(const StairObservation& obs) {
         phase_ = StairPhase::kPauseAtStep;  // the map saw the step late: already on it
       } else if (rise && *rise < config_.step_on_distance) {
         phase_ = StairPhase::kStepOn;
-        stood_at_step_ = false;
       }
       break;
     }
