@@ -245,11 +245,9 @@ class RobotRun {
     applyOperatorCommands(now);
     applyScript(now);
     // The controller ticks every cycle, with the newest state even when no new one arrived (its
-    // sensor check then holds the estimate: the sample's clock did not advance), so that its
-    // per-tick integration (command ramp, desired body pose) keeps wall-clock time. Only while
-    // passive does it wait for a new state: the start check counts sane samples in a row, and a
-    // repeated one would restart the count (with 5 % loss the start would hardly ever pass).
-    if (new_state || controller_->mode() != Mode::kPassive || estop_) command_ = controller_->tick(sensors);
+    // sensor check then holds the estimate: no new data), so that its per-tick integration
+    // (command ramp, desired body pose) keeps wall-clock time.
+    command_ = controller_->tick(sensors);
     robot_.write(o_.dry_run ? damping_ : command_);
     recordMode(sensors.time, robot_.startMonotonic() + now);
     reportStartGate(sensors.time, now);

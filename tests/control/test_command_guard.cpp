@@ -363,6 +363,23 @@ TEST_F(GuardedController, AStartRequestWaitsForSaneSensors) {
   EXPECT_EQ(controller_->mode(), behavior::Mode::kStandUp);
 }
 
+// A lost state packet on the robot: the controller ticks with the last sample again. That neither
+// counts as a sane sample nor restarts the start check's count of them.
+TEST_F(GuardedController, ARepeatedSampleNeitherCountsNorRestartsTheStartCheck) {
+  controller_->requestStart();
+  for (int k = 1; k < config_.safety.start_samples; ++k) {
+    tick();
+    t_ -= 0.002;
+    controller_->tick(sample());  // the sample just ticked, once more
+    t_ += 0.002;
+    ASSERT_EQ(controller_->mode(), behavior::Mode::kPassive) << k;
+  }
+  EXPECT_FALSE(controller_->sensorsVerified());
+  tick();
+  EXPECT_TRUE(controller_->sensorsVerified());
+  EXPECT_EQ(controller_->mode(), behavior::Mode::kStandUp);
+}
+
 TEST_F(GuardedController, EStopIsATripWithItsCause) {
   controller_->requestStart();
   for (int k = 0; k < 100; ++k) tick();

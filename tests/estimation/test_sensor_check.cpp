@@ -60,9 +60,11 @@ TEST(SensorCheck, EachBadKindIsClassifiedAndCounted) {
   s = good(k++);
   s.foot_force[2] = 1e6;
   expect(s, SensorIssue::kFootForceOutOfRange);
-  s = good(k - 1);  // the clock did not advance past the last good sample
+  s = good(k - 1);  // the last good sample again: nothing new arrived
+  expect(s, SensorIssue::kNoNewData);
+  s = good(k - 3);  // the clock went backwards
   expect(s, SensorIssue::kTimeNotAdvancing);
-  EXPECT_EQ(check.totalRejected(), 8);
+  EXPECT_EQ(check.totalRejected(), 9);
   EXPECT_EQ(check.count(SensorIssue::kImuOutOfRange), 3);
   EXPECT_EQ(check.count(SensorIssue::kJointOutOfRange), 2);
 }

@@ -160,8 +160,9 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
     estimator_->update(sensors, expectation);
     foot_force_ = sensors.foot_force;
   }
-  // The stand-up waits for sane sensors (command_guard.h, start gate).
-  if (fsm_.mode() == behavior::Mode::kPassive)
+  // The stand-up waits for sane sensors (command_guard.h, start gate); a tick without a new sample
+  // (a lost packet on the robot) neither counts nor restarts the count.
+  if (fsm_.mode() == behavior::Mode::kPassive && issue != estimation::SensorIssue::kNoNewData)
     guard_.checkStartSample(sensors, issue == estimation::SensorIssue::kNone, sensor_check_.lastDetail());
   const RobotState& state = estimator_->state();
   if (state.position_world.allFinite() && state.orientation.coeffs().allFinite() && state.q.allFinite() &&

@@ -44,6 +44,7 @@ std::string_view toString(SensorIssue issue) {
     case SensorIssue::kJointOutOfRange: return "joint_out_of_range";
     case SensorIssue::kFootForceOutOfRange: return "foot_force_out_of_range";
     case SensorIssue::kTimeNotAdvancing: return "time_not_advancing";
+    case SensorIssue::kNoNewData: return "no_new_data";
     case SensorIssue::kFrozenImu: return "frozen_imu";
   }
   return "unknown";
@@ -74,6 +75,11 @@ SensorIssue SensorCheck::classify(const SensorData& s) {
   if (!finiteSample(s)) {
     detail_ = "non-finite value in the sensor sample";
     return SensorIssue::kNonFinite;
+  }
+  if (have_previous_ && s.time == previous_.time) {
+    msg << "no new sample since " << previous_.time << " s";
+    detail_ = msg.str();
+    return SensorIssue::kNoNewData;
   }
   if (have_previous_ && !(s.time > previous_.time)) {
     msg << "sensor time " << s.time << " s does not advance past " << previous_.time << " s";

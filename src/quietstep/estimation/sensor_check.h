@@ -32,10 +32,11 @@ enum class SensorIssue {
   kImuOutOfRange,
   kJointOutOfRange,
   kFootForceOutOfRange,
-  kTimeNotAdvancing,
+  kTimeNotAdvancing,  // the sample's clock went backwards
   kFrozenImu,
+  kNoNewData,  // the same sample time again: the robot sent nothing new (held, neither good nor bad)
 };
-inline constexpr int kNumSensorIssues = 7;
+inline constexpr int kNumSensorIssues = 8;
 std::string_view toString(SensorIssue issue);
 
 class SensorCheck {
