@@ -222,8 +222,8 @@ TEST_F(FootstepPlannerTest, ALandingOnAnotherLevelIsTakenOnlyEarlyInTheSwing) {
   EXPECT_GT(planner_.target(Leg::FL).touchdown_world.y(), y0 + 0.01);
 }
 
-// The ground under a stance foot is the map's height where the foot touched down: a foot aimed at
-// the step that lands short of the riser stands on the floor.
+// The ground under a stance foot that is not at its planned height is the map's height where it
+// touched down: a foot aimed at the step that lands short of the riser stands on the floor.
 TEST_F(FootstepPlannerTest, TheGroundUnderAStanceFootIsWhereItTouchedDown) {
   StepTerrain terrain;
   terrain.riser = 0.1;
@@ -236,9 +236,17 @@ TEST_F(FootstepPlannerTest, TheGroundUnderAStanceFootIsWhereItTouchedDown) {
   planner_.update(0.26, feet, Vec4::Zero(), movingBody(0.0));
   ASSERT_TRUE(planner_.target(Leg::FL).stance);
   EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.0, 1e-12);
-  feet[legIndex(Leg::FL)].x() = 0.12;  // the next time just past it: on the tread
+  // The next time just past it, but its sole at the floor's height: the map says where it stands.
+  feet[legIndex(Leg::FL)] = Vec3(0.12, 0.13, 0.02);
   planner_.update(0.6, feet, Vec4::Zero(), movingBody(0.0));
   planner_.update(0.76, feet, Vec4::Zero(), movingBody(0.0));
+  ASSERT_TRUE(planner_.target(Leg::FL).stance);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.13, 1e-12);
+  // A foot whose sole is at the planned height stands on the planned ground, whatever the map's cell
+  // under it says (near an edge the cells mix both levels).
+  feet[legIndex(Leg::FL)] = Vec3(0.09, 0.13, 0.15);
+  planner_.update(1.1, feet, Vec4::Zero(), movingBody(0.0));
+  planner_.update(1.26, feet, Vec4::Zero(), movingBody(0.0));
   ASSERT_TRUE(planner_.target(Leg::FL).stance);
   EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.13, 1e-12);
 }

@@ -109,10 +109,12 @@ bool FootstepPlanner::touchedDownEarly(Leg leg, double tg, double foot_force) co
          gait_.swingProgress(leg, tg) >= detection_.min_swing_progress && foot_force >= detection_.force_threshold;
 }
 
-// A foot that met a riser or slid off a nosing is not on the ground it was aimed at: the map's height
-// where it is says where it stands (the estimator's foot-height measurement and the stair behaviour use it).
+// A foot that met a riser or slid off a nosing is not on the ground it was aimed at: when its sole is
+// more than a level's height (3 cm) off the planned ground, the map's height where it is says where it
+// stands. Otherwise the plan stands: near an edge the map's cells mix the two levels (E5 variants).
 double FootstepPlanner::groundUnder(const Vec3& foot_world, double planned) const {
-  const std::optional<double> z = terrain_ ? terrain_->heightAt(foot_world.x(), foot_world.y()) : std::nullopt;
+  if (terrain_ == nullptr || std::abs(foot_world.z() - foot_radius_ - planned) <= kSameLevel) return planned;
+  const std::optional<double> z = terrain_->heightAt(foot_world.x(), foot_world.y());
   return z ? *z : planned;
 }
 

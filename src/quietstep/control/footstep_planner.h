@@ -77,7 +77,7 @@ class FootstepPlanner {
   bool halting() const { return halting_; }
   bool halted() const;
   // Ground height under a leg's stance foot (in swing: under the foot it lifted). On terrain it is the
-  // map's height where the foot touched down, which is not always where it was aimed.
+  // planned ground, or the map's height where the foot touched down if its sole is not at that height.
   double groundHeight(Leg leg) const { return ground_height_[legIndex(leg)]; }
   // Advances to time t with the measured feet, foot forces and the body motion.
   void update(double t, const std::array<Vec3, kNumLegs>& feet_world, const Vec4& foot_force, const BodyMotion& body);
