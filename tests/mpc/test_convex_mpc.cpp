@@ -552,6 +552,39 @@ TEST(ConvexMpc, TrotRespectsFrictionPyramidAndNormalLimits) {
   EXPECT_GT(solution.qp_iterations, 0);
 }
 
+// The smallest normal force on a stance foot over the horizon.
+double minStanceNormalForce(const MpcProblem& problem, const MpcSolution& solution) {
+  double lowest = 1e9;
+  for (int k = 0; k < problem.horizon; ++k)
+    for (Leg leg : kAllLegs)
+      if (problem.contacts[k][legIndex(leg)]) lowest = std::min(lowest, legForce(solution.forces_world[k], leg).z());
+  return lowest;
+}
+
+// A floor on the normal force (the stairs' 10 N): every stance foot carries at least f_min, and the
+// pyramid is shifted up by it, |f_x|, |f_y| <= mu (f_z - f_min). Without the floor this plan unloads
+// some stance foot below it.
+TEST(ConvexMpc, MinNormalForceKeepsEveryStanceFootLoaded) {
+  ProblemSpec spec;
+  spec.trot = true;
+  spec.velocity_body = Vec3(2.0, 1.5, 0.0);
+  spec.yaw_rate = 2.0;
+  MpcProblem problem = makeProblem(spec);
+  constexpr double kFloor = 20.0;
+  ASSERT_LT(minStanceNormalForce(problem, solve(problem)), kFloor - 1.0) << "the floor must become active";
+  problem.params.min_normal_force = kFloor;
+  const MpcSolution solution = solve(problem);
+  ASSERT_EQ(solution.status, MpcStatus::kOk);
+  EXPECT_GE(minStanceNormalForce(problem, solution), kFloor - 1e-6);
+  const double mu = problem.params.friction_coefficient;
+  for (int k = 0; k < problem.horizon; ++k)
+    for (Leg leg : kAllLegs) {
+      if (!problem.contacts[k][legIndex(leg)]) continue;
+      const Vec3 f = legForce(solution.forces_world[k], leg);
+      EXPECT_LE(f.head<2>().cwiseAbs().maxCoeff(), mu * (f.z() - kFloor) + 1e-6) << legName(leg) << " step " << k;
+    }
+}
+
 // The returned forces minimise the condensed cost over the feasible set: no convex
 // combination with another feasible force plan is cheaper.
 TEST(ConvexMpc, SolutionIsOptimalAmongFeasibleForcePlans) {
@@ -712,6 +745,9 @@ TEST(ConvexMpc, InvalidProblemsAreRejectedWithoutCrashing) {
       {"inertia asymmetric", [](MpcProblem& p) { p.params.inertia_body(0, 1) = 0.05; }},
       {"mu 0", [](MpcProblem& p) { p.params.friction_coefficient = 0.0; }},
       {"f_max negative", [](MpcProblem& p) { p.params.max_normal_force = -1.0; }},
+      {"f_min negative", [](MpcProblem& p) { p.params.min_normal_force = -1.0; }},
+      {"f_min above f_max", [](MpcProblem& p) { p.params.min_normal_force = p.params.max_normal_force + 1.0; }},
+      {"f_min NaN", [nan](MpcProblem& p) { p.params.min_normal_force = nan; }},
       {"gravity NaN", [nan](MpcProblem& p) { p.params.gravity_world.z() = nan; }},
   };
   ConvexMpc mpc;

@@ -147,6 +147,44 @@ TEST(Nmpc, RespectsFrictionConeNormalBoundsAndSwingFeet) {
   }
 }
 
+// The stairs' normal-force floor in the NMPC and the sparse convex MPC: every stance foot keeps at
+// least f_min, inside the pyramid shifted up by it; the same plan without the floor unloads some
+// stance foot below it.
+template <class Solver>
+void expectFloorHolds(int iterations) {
+  MpcProblem p = trotProblem(24, 0.026, 1.2, 11);
+  p.x0.velocity_world = Vec3(0.6, 0.2, 0.0);
+  p.x0.omega_body = Vec3(0.5, -0.4, 0.2);
+  constexpr double kFloor = 20.0;
+  auto lowest = [&p](const MpcSolution& s) {
+    double f_min = 1e9;
+    for (int k = 0; k < p.horizon; ++k)
+      for (Leg leg : kAllLegs)
+        if (p.contacts[k][legIndex(leg)]) f_min = std::min(f_min, s.forces_world[k][footBlock(leg) + 2]);
+    return f_min;
+  };
+  Solver free_floor;
+  free_floor.setProblem(p);
+  for (int i = 0; i < iterations; ++i) ASSERT_EQ(free_floor.iterate(), MpcStatus::kOk);
+  ASSERT_LT(lowest(free_floor.solution()), kFloor - 1.0) << "the floor must become active";
+  p.params.min_normal_force = kFloor;
+  Solver solver;
+  solver.setProblem(p);
+  for (int i = 0; i < iterations; ++i) ASSERT_EQ(solver.iterate(), MpcStatus::kOk);
+  const MpcSolution& s = solver.solution();
+  EXPECT_GE(lowest(s), kFloor - 1e-6);
+  const double mu = p.params.friction_coefficient;
+  for (int k = 0; k < p.horizon; ++k)
+    for (Leg leg : kAllLegs) {
+      if (!p.contacts[k][legIndex(leg)]) continue;
+      const Vec3 f = s.forces_world[k].segment<3>(footBlock(leg));
+      EXPECT_LE(f.head<2>().cwiseAbs().maxCoeff(), mu * (f.z() - kFloor) + 1e-6) << legName(leg) << " step " << k;
+    }
+}
+
+TEST(Nmpc, MinNormalForceKeepsEveryStanceFootLoaded) { expectFloorHolds<Nmpc>(3); }
+TEST(ConvexMpcSparse, MinNormalForceKeepsEveryStanceFootLoaded) { expectFloorHolds<ConvexMpcSparse>(1); }
+
 TEST(Nmpc, RepeatedRealTimeIterationsConvergeToTheSqpSolution) {
   const MpcProblem p = trotProblem(20, 0.025, 1.0);
   // Long SQP run: many iterations on the same problem.
