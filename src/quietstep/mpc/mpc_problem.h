@@ -46,11 +46,12 @@ struct MpcProblem {
 };
 
 // The force constraints of one stance foot, shared by every MPC: G f >= h with
-//   mu f_z + f_x >= 0, mu f_z - f_x >= 0, mu f_z + f_y >= 0, mu f_z - f_y >= 0, -f_z >= -f_max.
-// f_z >= 0 follows from the pyramid rows (mu > 0), so it has no row of its own.
+//   mu f_z +- f_x >= mu f_min, mu f_z +- f_y >= mu f_min, -f_z >= -f_max
+// (SrbParams::min_normal_force; 0 gives the plain pyramid). f_z >= f_min follows from the pyramid
+// rows (mu > 0), so it has no row of its own.
 inline constexpr int kPyramidRows = 5;
 Eigen::Matrix<double, kPyramidRows, 3> frictionPyramid(double mu);
-Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max, double mu = 0.0, double f_min = 0.0);
+Eigen::Matrix<double, kPyramidRows, 1> frictionPyramidBound(double f_max, double mu, double f_min);
 
 // Sizes consistent with the horizon, finite numbers, rotations in SO(3), a positive
 // mass, a symmetric positive-definite inertia, mu > 0 and f_max >= 0. Every MpcSolver
