@@ -44,32 +44,29 @@ namespace {
 
 double meanOf(const std::array<double, kNumLegs>& h, Leg a, Leg b) { return 0.5 * (h[legIndex(a)] + h[legIndex(b)]); }
 
-// The ground under all four feet (stance footholds and planned touchdowns) on one level.
+// The ground under all four feet on one level.
 bool onOneLevel(const StairObservation& obs, double tolerance) {
   const auto [lo, hi] = std::minmax_element(obs.ground_height.begin(), obs.ground_height.end());
   return *hi - *lo < tolerance;
 }
 
-// Distance along a profile to the first cell off the level `front` by more than `step`.
-std::optional<double> distanceToEdge(const std::vector<std::optional<double>>& profile, double spacing, double front,
-                                     double step) {
+// Distance along a profile to its first known cell whose height satisfies `found`.
+template <class Found>
+std::optional<double> distanceToFirst(const std::vector<std::optional<double>>& profile, double spacing,
+                                      Found found) {
   for (size_t i = 0; i < profile.size(); ++i)
-    if (profile[i] && std::abs(*profile[i] - front) > step) return i * spacing;
+    if (profile[i] && found(*profile[i])) return i * spacing;
   return std::nullopt;
 }
 
 }  // namespace
 
 std::optional<double> StairGuide::distanceToRise(const StairObservation& obs, double front) const {
-  for (size_t i = 0; i < obs.profile.size(); ++i)
-    if (obs.profile[i] && *obs.profile[i] > front + config_.min_rise) return i * obs.profile_spacing;
-  return std::nullopt;
+  return distanceToFirst(obs.profile, obs.profile_spacing, [&](double h) { return h > front + config_.min_rise; });
 }
 
 std::optional<double> StairGuide::distanceToDrop(const StairObservation& obs, double front) const {
-  for (size_t i = 0; i < obs.profile.size(); ++i)
-    if (obs.profile[i] && *obs.profile[i] < front - config_.min_drop) return i * obs.profile_spacing;
-  return std::nullopt;
+  return distanceToFirst(obs.profile, obs.profile_spacing, [&](double h) { return h < front - config_.min_drop; });
 }
 
 // The edge ahead crosses the left line at dl and the right one at dr: its normal is at
@@ -81,8 +78,9 @@ std::optional<double> StairGuide::alignRate(const StairObservation& obs) const {
   const std::array<double, kNumLegs>& h = obs.ground_height;
   const double front = meanOf(h, Leg::FR, Leg::FL);
   const double spacing = obs.profile_spacing_sides;
-  const auto dl = distanceToEdge(obs.profile_left, spacing, front, config_.min_drop);
-  const auto dr = distanceToEdge(obs.profile_right, spacing, front, config_.min_drop);
+  const auto off_level = [&](double z) { return std::abs(z - front) > config_.min_drop; };
+  const auto dl = distanceToFirst(obs.profile_left, spacing, off_level);
+  const auto dr = distanceToFirst(obs.profile_right, spacing, off_level);
   if (!dl || !dr) return std::nullopt;
   const double angle = std::atan2(*dr - *dl, 2.0 * obs.profile_offset);
   if (std::abs(angle) > kMaxAngle) return std::nullopt;
