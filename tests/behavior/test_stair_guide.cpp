@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
+#include <utility>
+#include <string>
 
 #include "quietstep/behavior/stair_guide.h"
 
@@ -147,13 +150,21 @@ TEST(StairGuide, UnknownCellsAndSmallBumpsAreNotSteps) {
 }
 
 TEST(StairGuide, RejectsBadConfigNamingTheField) {
-  StairGuideConfig c;
-  c.climb_speed = 0.0;
-  try {
-    StairGuide guide(c);
-    FAIL() << "accepted climb_speed 0";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("climb_speed"), std::string::npos);
+  const std::vector<std::pair<std::string, void (*)(StairGuideConfig&)>> bad = {
+      {"climb_speed", [](StairGuideConfig& c) { c.climb_speed = 0.0; }},
+      {"step_on_distance", [](StairGuideConfig& c) { c.step_on_distance = -0.1; }},
+      {"align_gain", [](StairGuideConfig& c) { c.align_gain = std::nan(""); }},
+      {"align_max_rate", [](StairGuideConfig& c) { c.align_max_rate = 0.0; }},
+  };
+  for (const auto& [field, corrupt] : bad) {
+    StairGuideConfig c;
+    corrupt(c);
+    try {
+      StairGuide guide(c);
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
   }
 }
 
