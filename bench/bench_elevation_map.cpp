@@ -185,7 +185,7 @@ std::vector<Vec3> nominals() {
 void BM_SearchFoothold(benchmark::State& state) {
   const ElevationMap map = primedMap(sequence(106, 60, false));
   const std::vector<Vec3> points = nominals();
-  const FootholdSearchConfig config;
+  const FootholdSearchSettings config;
   AllocationCount allocations;
   int k = 0, adjusted = 0;
   for (auto _ : state) {

@@ -1,110 +1,157 @@
-# Convex-MPC baseline profile (the embedded defaults of `quietstep run`).
-# Every key is optional: a file overrides only what it names. Units are SI.
-# `quietstep run --config FILE --echo-config` prints the effective values.
-control_dt: 0.002          # s, the 500 Hz control tick
-body_height: 0.30          # m, trunk origin above the ground
-min_stand_time: 0.5        # s standing before walking may start
-
-gait:
-  type: trot               # trot | walk | stand
-  swing_time: 0.25         # s
-  stance_time: 0.25        # s
-
-swing:
-  apex_height: 0.08        # m above the higher of lift-off and touchdown
-  lift_fraction: 0.35      # 35 % of the swing rising, 65 % descending (the paper)
-
-foothold:
-  capture_gain_scale: 1.0  # times sqrt(h/g)
-  max_offset: 0.25         # m, clamp of the Raibert + capture-point offset
-  lateral_offset: 0.0      # m, extra outward offset of the nominal foothold
-
-contact_detection:         # a swing foot meeting the ground early becomes a stance foot
-  enabled: true
-  force_threshold: 20      # N of measured foot force
-  min_swing_progress: 0.5  # only in the second half of the swing
-
-mpc:
-  horizon: 20              # steps
-  dt: 0.025                # s per step; the MPC runs once per step (fixed rate)
-  friction_coefficient: 0.4
-  max_normal_force: 150    # N per foot
-  weights:                 # Cheetah's (Di Carlo et al. 2018)
-    orientation: [0.25, 0.25, 10]      # roll, pitch, yaw
-    position: [2, 2, 50]
-    angular_velocity: [0, 0, 0.3]
-    velocity: [0.2, 0.2, 0.1]
-  force_weight: 4.0e-5     # alpha
-  latency: 0.0             # s before a solution may be used (lock-step latency model)
-
-wbic:
-  kp_body: [100, 100, 100]
-  kd_body: [10, 10, 10]
-  kp_orientation: [100, 100, 100]
-  kd_orientation: [10, 10, 10]
-  kp_foot: [500, 500, 500]
-  kd_foot: [10, 10, 10]
-  floating_base_weight: 0.1
-  reaction_force_weight: 1.0
-  friction_coefficient: 0.4
-  max_normal_force: 300    # N
-
-stance_gains: {kp: [10, 10, 10], kd: [1, 1, 1]}   # joint PD around the WBC's q_des, qd_des
-swing_gains: {kp: [10, 10, 10], kd: [1, 1, 1]}
-
-stand_up:
-  duration: 1.5            # s
-  kp: 60
-  kd: 3
-  stand_pose: [0.0, 0.8, -1.6]   # hip, thigh, calf (rad)
-
-safety:
-  max_roll: 0.7            # rad
-  max_pitch: 0.7           # rad
-  min_height: 0.12         # m
-  max_wbc_failures: 5      # ticks holding the last command before damping
-  damping_kd: 2.0
-  max_rejected_samples: 10 # consecutive rejected sensor samples (20 ms) before damping
-  # Command guard (control/command_guard.h).
-  power_limit: 800.0       # W, sum |tau_est qd| (PowerProtect: trips after 6 net samples over it; SDK range 100-1000)
-  comm_timeout: 0.02       # s without a valid robot state (hardware) before damping
-  max_foot_height_spread: 0.25  # m between the highest and lowest planned-stance foot
-  # Start-up check: the stand-up waits for start_samples sane samples in a row while passive.
-  start_samples: 50        # 0.1 s
-  start_max_tilt: 0.35     # rad from level (upright or lying on its belly)
-  start_joint_margin: 0.1  # rad beyond the SDK joint limits
-  start_max_gyro: 0.5      # rad/s, the trunk must be still
-  start_accel_tolerance: 2.0  # m/s^2 between |IMU specific force| and g
-
-# The linear Kalman filter (estimation/linear_kalman_filter.h); noises after legged_control's Go1.
-kalman:
-  imu_process_noise_position: 0.02
-  imu_process_noise_velocity: 0.02
-  foot_process_noise_position: 0.002
-  foot_sensor_noise_position: 0.005
-  foot_sensor_noise_velocity: 0.1
-  foot_height_sensor_noise: 0.01
-  foot_radius: 0.02            # m
-  rolling_feet: true           # the foot sphere rolls: its centre moves with the calf's rotation
-  contact_force_threshold: 20.0  # N, full contact trust at or above
-  stance_ramp_fraction: 0.2    # trust ramps over the first and last 20 % of scheduled stance
-  measured_contact_trust: 0.5  # a loaded foot the schedule does not vouch for
-  low_trust_noise_gain: 100.0  # noise x (1 + gain (1 - trust))
-
-# Screening of every sensor sample (estimation/sensor_check.h); a rejected sample is
-# counted and the last estimate held.
-sensor_check:
-  max_gyro: 34.9           # rad/s, IMU range
-  max_accel: 156.9         # m/s^2, IMU range (16 g)
-  quaternion_norm_tolerance: 0.05
-  joint_limit_margin: 0.2  # rad beyond the model's joint limits
-  max_joint_speed: 60.0    # rad/s
-  max_foot_force: 2000.0   # N
-  frozen_imu_samples: 25   # identical IMU readings in a row
-
-command_limits:
-  max_vx: 2.0              # m/s
-  max_vy: 0.6              # m/s
-  max_yaw_rate: 3.0        # rad/s
-  max_accel: 0.5           # m/s^2
-  max_yaw_accel: 3.0       # rad/s^2
+# quietstep controller profile: every key with its unit and range (quietstep run --echo-config).
+# A profile names only the keys it changes; the rest keep these values.
+control_dt: 0.002                       # s, the control tick [0.001, 0.01]
+body_height: 0.3                        # m, trunk origin above the ground when walking [0.15, 0.4]
+friction_coefficient: 0.4               # of the ground, as the MPC and the WBIC assume it [0.05, 2]
+min_stand_time: 0.5                     # s standing before walking may start [0, 10]
+gait:                                   # the walking gait
+  type: trot                            # the foot sequence (trot | walk | stand)
+  swing_time: 0.25                      # s a foot is in the air [0.05, 1]
+  stance_time: 0.25                     # s a foot is down (trot) [0.05, 2]
+swing:                                  # swing-foot trajectories (planning/swing_trajectory.h)
+  apex_height: 0.08                     # m above the higher of lift-off, touchdown and the terrain between [0.01, 0.25]
+  lift_fraction: 0.35                   # share of the swing rising (the paper: 35 % up, 65 % down) [0.1, 0.9]
+  step_up_delay: 0                      # share of the swing x, y wait on a step up (< lift_fraction) [0, 0.5]
+foothold:                               # Raibert + capture-point footholds (planning/foothold_planner.h)
+  capture_gain_scale: 1                 # times sqrt(h/g), the capture-point gain [0, 3]
+  max_offset: 0.25                      # m, clamp of the Raibert + capture-point offset [0.01, 0.5]
+  lateral_offset: 0                     # m, extra outward offset of the nominal foothold [-0.05, 0.1]
+contact_detection:                      # early touchdown from the measured foot force
+  enabled: true                         # a swing foot meeting the ground late in its swing becomes a stance foot at once
+  force_threshold: 20                   # N of measured foot force [1, 200]
+  min_swing_progress: 0.5               # share of the swing after which a contact counts [0, 1]
+mpc:                                    # shared by every MPC strategy
+  horizon: 20                           # steps [1, 100]
+  dt: 0.025                             # s per step; the fixed-rate MPC runs once per step [0.002, 0.1]
+  max_normal_force: 150                 # N per stance foot [10, 1000]
+  latency: 0                            # s before a lock-step solution may be used [0, 0.1]
+  latency_model: fixed                  # lock-step latency: the fixed one, or the measured compute time (not deterministic) (fixed | measured)
+cmpc:                                   # the convex MPC (cmpc-fixed, cmpc-fast)
+  weights:                              # of the state error (Cheetah's order)
+    orientation: [0.25, 0.25, 10]       # roll, pitch, yaw [0, 1e+06] each
+    position: [2, 2, 50]                # COM x, y, z [0, 1e+06] each
+    angular_velocity: [0, 0, 0.3]       # world frame [0, 1e+06] each
+    velocity: [0.2, 0.2, 0.1]           # COM, world frame [0, 1e+06] each
+  force_weight: 4e-05                   # alpha, on every force component [1e-09, 1]
+nmpc:                                   # the SO(3) NMPC
+  weights:                              # of the cost (the paper's form)
+    position: [20, 20, 200]             # COM x, y, z [0, 1e+06] each
+    velocity: [5, 5, 10]                # COM, world frame [0, 1e+06] each
+    angular_velocity: [1, 1, 1]         # body frame [0, 1e+06] each
+    orientation: [300, 300, 100]        # roll, pitch, yaw components of the SO(3) error [0, 1e+06] each
+    force: [1e-04, 1e-04, 1e-04]        # per foot, x, y, z, from the weight-sharing reference [1e-09, 1] each
+  sqp_iterations: 1                     # SQP iterations per update (1: real-time iteration) [1, 20]
+  exact_exponential: false              # orientation update by the exact exponential (else 3rd order)
+wbic:                                   # whole-body impulse control (wbc/wbic.h)
+  body:                                 # trunk position task
+    kp: [100, 100, 100]                 # 1/s^2, per axis [0, 5000] each
+    kd: [10, 10, 10]                    # 1/s, per axis [0, 500] each
+  orientation:                          # trunk orientation task
+    kp: [100, 100, 100]                 # 1/s^2, per axis [0, 5000] each
+    kd: [10, 10, 10]                    # 1/s, per axis [0, 500] each
+  foot:                                 # swing-foot position tasks
+    kp: [500, 500, 500]                 # 1/s^2, per axis [0, 5000] each
+    kd: [10, 10, 10]                    # 1/s, per axis [0, 500] each
+  floating_base_weight: 0.1             # Q1 on the floating-base relaxation [1e-06, 1e+06]
+  reaction_force_weight: 1              # Q2 on the reaction-force relaxation [1e-06, 1e+06]
+  max_normal_force: 300                 # N per stance foot [10, 2000]
+  pinv_tolerance: 1e-06                 # relative singular-value cut-off of the pseudo-inverses [1e-12, 0.01]
+stance_gains:                           # joint PD around the WBC's q_des, qd_des, stance legs
+  kp: [10, 10, 10]                      # N m/rad, hip, thigh, calf [0, 500] each
+  kd: [1, 1, 1]                         # N m s/rad, hip, thigh, calf [0, 50] each
+swing_gains:                            # swing legs
+  kp: [10, 10, 10]                      # N m/rad, hip, thigh, calf [0, 500] each
+  kd: [1, 1, 1]                         # N m s/rad, hip, thigh, calf [0, 50] each
+terrain:                                # perception and stairs
+  perception: false                     # fuse depth frames into an elevation map: footholds, clearance, body height
+  stair_guide: false                    # the guide-dog stair behaviour (needs perception)
+  map:                                  # the elevation map (perception/elevation_map.h)
+    resolution: 0.02                    # m per cell [0.005, 0.2]
+    length: 3                           # m, side of the robot-centric grid (a whole number of cells) [0.5, 10]
+    min_variance: 9e-06                 # m^2, floor of a cell's height variance [1e-12, 1]
+    max_variance: 0.01                  # m^2, a cell this uncertain counts as unknown [1e-09, 10]
+    mahalanobis_threshold: 2.5          # a measurement further off is an outlier [0.1, 100]
+    multi_height_noise: 9e-07           # m^2 added to an old cell that disagrees [0, 1]
+    motion_noise_per_m: 1e-04           # m^2 of height variance per metre travelled [0, 1]
+    normal_radius: 0.05                 # m, neighbourhood of a cell's surface normal [0.005, 0.5]
+    max_slope: 0.35                     # rad, steepest steppable surface [0.01, 1.5]
+    max_roughness: 0.01                 # m RMS from the local plane, roughest steppable surface [1e-04, 0.2]
+    edge_height: 0.03                   # m, a neighbour this much higher or lower makes an edge [0.005, 0.5]
+    min_edge_distance: 0.05             # m, landings at least this far from an edge [0, 0.1]
+    max_edge_distance: 0.1              # m, edge distances are computed up to this [0.005, 0.5]
+    min_normal_support: 0.5             # share of the normal's disc that must be known [0.01, 1]
+  foothold_search:                      # steppable footholds (perception/foothold_search.h)
+    search_radius: 0.1                  # m around the nominal foothold [0.01, 0.3]
+    distance_weight: 1                  # cost per m moved from the nominal [0, 100]
+    slope_weight: 0.05                  # cost (m) per rad of slope [0, 100]
+    edge_weight: 1.5                    # cost per m inside the edge clearance [0, 100]
+    edge_clearance: 0.08                # m, edges closer than this cost (<= map.max_edge_distance) [0, 0.5]
+  guide:                                # the stair behaviour (behavior/stair_guide.h)
+    approach_distance: 1                # m from the front feet: slow down when a step is this close [0.2, 3]
+    approach_speed: 0.35                # m/s while approaching the first step [0.05, 1]
+    step_on_distance: 0.45              # m from the front feet: stop, then step on [0.05, 1]
+    climb_speed: 0.35                   # m/s on the stairs [0.05, 1]
+    descend_speed: 0.35                 # m/s down the ramp [0.05, 1]
+    min_rise: 0.05                      # m above the floor that counts as a step [0.01, 0.2]
+    min_drop: 0.03                      # m below the landing that counts as a descent [0.01, 0.2]
+    top_stop_distance: 0.45             # m, stop on the landing when a descent is this close [0.05, 2]
+    level_tolerance: 0.03               # m, four feet within this stand on one level [0.005, 0.1]
+    align_gain: 0.5                     # 1/s, yaw rate per rad of angle to the edge ahead [0, 5]
+    align_max_rate: 0.15                # rad/s [0.01, 1]
+  stair_gait:                           # the gait on the stairs (trot or walk)
+    type: walk                          # the foot sequence (trot | walk | stand)
+    swing_time: 0.25                    # s a foot is in the air [0.05, 1]
+    stance_time: 0.75                   # s a foot is down (trot) [0.05, 2]
+  stair_min_normal_force: 10            # N per stance foot in the MPC on the stairs [0, 30]
+  stair_stance_gains:                   # joint gains of stance legs on the stairs
+    kp: [10, 10, 10]                    # N m/rad, hip, thigh, calf [0, 500] each
+    kd: [2, 1, 1]                       # N m s/rad, hip, thigh, calf [0, 50] each
+  stair_swing_gains:                    # joint gains of swing legs on the stairs
+    kp: [10, 10, 10]                    # N m/rad, hip, thigh, calf [0, 500] each
+    kd: [2, 1, 1]                       # N m s/rad, hip, thigh, calf [0, 50] each
+stand_up:                               # from lying to standing
+  duration: 1.5                         # s [0.2, 10]
+  kp: 60                                # N m/rad, joint stiffness while standing up [1, 500]
+  kd: 3                                 # N m s/rad [0, 50]
+  stand_pose: [0, 0.8, -1.6]            # rad, hip, thigh, calf at the end [-3, 3] each
+safety:                                 # the safety monitor and the command guard
+  max_roll: 0.7                         # rad [0.1, 1.5]
+  max_pitch: 0.7                        # rad [0.1, 1.5]
+  min_height: 0.12                      # m, trunk origin above the lowest foot [0, 0.3]
+  max_wbc_failures: 5                   # ticks holding the last command before damping [0, 100]
+  damping_kd: 2                         # N m s/rad, joint damping of the safe mode [0.1, 20]
+  max_rejected_samples: 10              # consecutive rejected sensor samples before damping [0, 500]
+  power_limit: 800                      # W, sum |tau qd| (trips after 6 net samples over it) [10, 2000]
+  comm_timeout: 0.02                    # s without a valid robot state (hardware) before damping [0.002, 1]
+  max_foot_height_spread: 0.25          # m between the highest and lowest stance foot [0.02, 1]
+  start_samples: 50                     # sane samples in a row before the stand-up may start [1, 5000]
+  start_max_tilt: 0.35                  # rad from level (upright or on its belly) [0.02, 1.5]
+  start_joint_margin: 0.1               # rad beyond the SDK joint limits [0, 0.5]
+  start_max_gyro: 0.5                   # rad/s, the trunk must be still [0.01, 10]
+  start_accel_tolerance: 2              # m/s^2 between |IMU specific force| and g [0.1, 9]
+sensor_check:                           # screening of every sensor sample
+  max_gyro: 34.9                        # rad/s, the IMU's range [1, 100]
+  max_accel: 156.9                      # m/s^2, the IMU's range (16 g) [10, 1000]
+  quaternion_norm_tolerance: 0.05       # allowed | |q| - 1 | [1e-06, 0.5]
+  joint_limit_margin: 0.2               # rad beyond the model's joint limits [0, 1]
+  max_joint_speed: 60                   # rad/s [1, 200]
+  max_foot_force: 2000                  # N [1, 1e+05]
+  frozen_imu_samples: 25                # identical IMU readings in a row [2, 10000]
+kalman:                                 # the linear Kalman filter (estimation/linear_kalman_filter.h)
+  imu_process_noise_position: 0.02      # s_p: Q_p = s_p dt / 20 [1e-09, 100]
+  imu_process_noise_velocity: 0.02      # s_v: Q_v = s_v 9.81 dt / 20 [1e-09, 100]
+  foot_process_noise_position: 0.002    # s_foot: Q_foot = s_foot dt [1e-09, 100]
+  foot_sensor_noise_position: 0.005     # m^2, foot - base position [1e-09, 100]
+  foot_sensor_noise_velocity: 0.1       # (m/s)^2, base velocity from a foot [1e-09, 100]
+  foot_height_sensor_noise: 0.01        # m^2, foot height over the ground [1e-09, 100]
+  rolling_feet: true                    # the foot sphere rolls: its centre moves with the calf's rotation
+  contact_force_threshold: 20           # N, full contact trust at or above [0.1, 500]
+  stance_ramp_fraction: 0.2             # trust ramps over this share at both ends of stance [0.01, 0.5]
+  measured_contact_trust: 0.5           # of a loaded foot the schedule does not vouch for [0, 1]
+  low_trust_noise_gain: 100             # noise x (1 + gain (1 - trust)) [0, 1e+06]
+command_limits:                         # the operator's velocity command
+  max_vx: 2                             # m/s, |forward| [0, 4]
+  max_vy: 0.6                           # m/s, |lateral| [0, 2]
+  max_yaw_rate: 3                       # rad/s [0, 6]
+  max_accel: 0.5                        # m/s^2 on vx and vy (the handler feels it) [0.05, 10]
+  max_yaw_accel: 3                      # rad/s^2 [0.05, 20]

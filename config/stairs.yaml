@@ -24,7 +24,7 @@ swing_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
 terrain:
   perception: true
   stair_guide: true
-  search_radius: 0.10
+  foothold_search: {search_radius: 0.10}
   guide: {approach_distance: 1.0, approach_speed: 0.35, step_on_distance: 0.45, climb_speed: 0.2, descend_speed: 0.2}
   # On the stairs a four-beat walk (three feet down): the trot rolled over its diagonal with the
   # body pitched up on the first step in simulation.

@@ -6,7 +6,7 @@
 name: e3-slippery-turn
 controller: nmpc
 profile: config/quiet.yaml
-controller_overrides: {command_limits: {max_yaw_rate: 6.0}, mpc: {friction_coefficient: 0.1}, wbic: {friction_coefficient: 0.1}}
+controller_overrides: {command_limits: {max_yaw_rate: 6.0}, friction_coefficient: 0.1}
 scene: flat
 duration: 50
 command: [{t: 0, vx: 0, yaw_rate: 0}, {t: 48, vx: 0, yaw_rate: 6.0}]

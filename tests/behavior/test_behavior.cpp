@@ -49,7 +49,7 @@ BehaviorInputs everythingButFault() {
   return in;
 }
 
-BehaviorFsm fsm() { return BehaviorFsm(BehaviorConfig{kMinStand}); }
+BehaviorFsm fsm() { return BehaviorFsm(BehaviorSettings{kMinStand}); }
 
 // Drives a fresh FSM to `mode`; returns the time it entered that mode. The times are
 // binary fractions so that the min_stand_time comparisons are exact.

@@ -34,7 +34,7 @@ TEST(StairGuide, RunsTheWholeSequence) {
   guide.update(observe({0, 0, 0, 0}, 0.0, 0.6, 0.13));
   d = guide.update(observe({0, 0, 0, 0}, 0.0, 0.6, 0.13));
   EXPECT_EQ(guide.phase(), StairPhase::kApproach);
-  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideConfig{}.approach_speed);
+  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideSettings{}.approach_speed);
   // The step within 0.45 m of the front feet: slow down and stand before it.
   d = guide.update(observe({0, 0, 0, 0}, 0.0, 0.4, 0.13));
   EXPECT_EQ(guide.phase(), StairPhase::kStepOn);
@@ -47,7 +47,7 @@ TEST(StairGuide, RunsTheWholeSequence) {
   EXPECT_EQ(guide.phase(), StairPhase::kStepOn);
   EXPECT_FALSE(d.stop);
   EXPECT_TRUE(d.stair_gait);
-  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideConfig{}.climb_speed);
+  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideSettings{}.climb_speed);
   // The first front foot's ground is on the step: walk on until the other one is up too.
   d = guide.update(observe({0.13, 0, 0, 0}, 0.13));
   EXPECT_EQ(guide.phase(), StairPhase::kPauseAtStep);
@@ -66,7 +66,7 @@ TEST(StairGuide, RunsTheWholeSequence) {
   EXPECT_EQ(guide.phase(), StairPhase::kClimb);
   EXPECT_FALSE(d.stop);
   EXPECT_TRUE(d.stair_gains);
-  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideConfig{}.climb_speed);
+  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideSettings{}.climb_speed);
   // On the landing (all four feet 0.39 up) with the ramp starting 0.3 m ahead: stop at the top.
   guide.update(observe({0.39, 0.39, 0.26, 0.26}, 0.39, 0.3, 0.3));  // rear feet not up yet: climb on
   EXPECT_EQ(guide.phase(), StairPhase::kClimb);
@@ -102,7 +102,7 @@ TEST(StairGuide, AStepSeenLateGoesStraightToThePause) {
   EXPECT_EQ(guide.phase(), StairPhase::kPauseAtStep);
   EXPECT_FALSE(d.stop);
   EXPECT_FALSE(d.stair_gait);
-  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideConfig{}.approach_speed);
+  EXPECT_DOUBLE_EQ(d.max_speed, StairGuideSettings{}.approach_speed);
   d = guide.update(observe({0.13, 0.13, 0, 0}, 0.13));
   EXPECT_TRUE(d.stop && d.plant_now);
 }
@@ -121,7 +121,7 @@ StairObservation edgeAtAngle(double angle) {
 }
 
 TEST(StairGuide, SquaresUpToTheEdgeAhead) {
-  const StairGuideConfig config;
+  const StairGuideSettings config;
   StairGuide guide;
   guide.update(edgeAtAngle(0.1));
   const StairDecision d = guide.update(edgeAtAngle(0.1));
@@ -131,7 +131,7 @@ TEST(StairGuide, SquaresUpToTheEdgeAhead) {
   EXPECT_LT(*guide.update(edgeAtAngle(-0.1)).yaw_rate, 0.0);                           // to the right
   EXPECT_DOUBLE_EQ(*guide.update(edgeAtAngle(0.01)).yaw_rate, 0.0);  // one cell apart
   EXPECT_DOUBLE_EQ(*guide.update(edgeAtAngle(0.5)).yaw_rate, 0.0);   // not an edge to trust
-  StairGuideConfig slow;
+  StairGuideSettings slow;
   slow.align_max_rate = 0.05;
   StairGuide limited(slow);
   limited.update(edgeAtAngle(0.2));
@@ -150,14 +150,14 @@ TEST(StairGuide, UnknownCellsAndSmallBumpsAreNotSteps) {
 }
 
 TEST(StairGuide, RejectsBadConfigNamingTheField) {
-  const std::vector<std::pair<std::string, void (*)(StairGuideConfig&)>> bad = {
-      {"climb_speed", [](StairGuideConfig& c) { c.climb_speed = 0.0; }},
-      {"step_on_distance", [](StairGuideConfig& c) { c.step_on_distance = -0.1; }},
-      {"align_gain", [](StairGuideConfig& c) { c.align_gain = std::nan(""); }},
-      {"align_max_rate", [](StairGuideConfig& c) { c.align_max_rate = 0.0; }},
+  const std::vector<std::pair<std::string, void (*)(StairGuideSettings&)>> bad = {
+      {"climb_speed", [](StairGuideSettings& c) { c.climb_speed = 0.0; }},
+      {"step_on_distance", [](StairGuideSettings& c) { c.step_on_distance = -0.1; }},
+      {"align_gain", [](StairGuideSettings& c) { c.align_gain = std::nan(""); }},
+      {"align_max_rate", [](StairGuideSettings& c) { c.align_max_rate = 0.0; }},
   };
   for (const auto& [field, corrupt] : bad) {
-    StairGuideConfig c;
+    StairGuideSettings c;
     corrupt(c);
     try {
       StairGuide guide(c);

@@ -100,9 +100,9 @@ TEST(Cli, RunWritesTheLogAndSummary) {
 TEST(Cli, EchoConfigPrintsTheEffectiveProfile) {
   const Result r = runCli("run --echo-config");
   EXPECT_EQ(r.status, 0);
-  EXPECT_NE(r.out.find("mpc: {horizon: 24"), std::string::npos) << r.out;  // the quiet profile (nmpc)
+  EXPECT_NE(r.out.find("\n  horizon: 24 "), std::string::npos) << r.out;  // the quiet profile (nmpc)
   const Result cmpc = runCli("run --controller cmpc --echo-config");
-  EXPECT_NE(cmpc.out.find("mpc: {horizon: 20"), std::string::npos) << cmpc.out;  // the embedded defaults
+  EXPECT_NE(cmpc.out.find("\n  horizon: 20 "), std::string::npos) << cmpc.out;  // the embedded defaults
 }
 
 }  // namespace

@@ -69,8 +69,8 @@ TEST(CommandGuard, SdkJointLimitsAreTheTableOfGo1Md) {
 }
 
 TEST(CommandGuard, ClampsPositionWhereThePositionTermIsOnAndTorqueEverywhere) {
-  CommandGuard guard(SafetyConfig{}, go1TorqueLimits());
-  SafetyMonitor safety(SafetyConfig{});
+  CommandGuard guard(SafetySettings{}, go1TorqueLimits());
+  SafetyMonitor safety(SafetySettings{});
   LowCommand in = standCommand();
   const int fr_hip = jointIndex(Leg::FR, JointRole::Hip), fl_calf = jointIndex(Leg::FL, JointRole::Calf);
   const int rr_thigh = jointIndex(Leg::RR, JointRole::Thigh), rl_calf = jointIndex(Leg::RL, JointRole::Calf);
@@ -105,7 +105,7 @@ TEST(CommandGuard, ClampsPositionWhereThePositionTermIsOnAndTorqueEverywhere) {
 }
 
 TEST(CommandGuard, ABadCommandTripsAndBecomesDamping) {
-  const SafetyConfig config;
+  const SafetySettings config;
   {
     CommandGuard guard(config, go1TorqueLimits());
     SafetyMonitor safety(config);
@@ -139,8 +139,8 @@ SensorData sampleWithPower(double watts) {
 }
 
 TEST(CommandGuard, PowerIsTheSumOfAbsoluteJointPowers) {
-  CommandGuard guard(SafetyConfig{}, go1TorqueLimits());
-  SafetyMonitor safety(SafetyConfig{});
+  CommandGuard guard(SafetySettings{}, go1TorqueLimits());
+  SafetyMonitor safety(SafetySettings{});
   SensorData s;
   for (int i = 0; i < kNumJoints; ++i) {
     s.tau_est[i] = (i % 2 ? -1.0 : 1.0) * (i + 1);
@@ -155,7 +155,7 @@ TEST(CommandGuard, PowerIsTheSumOfAbsoluteJointPowers) {
 }
 
 TEST(CommandGuard, PowerCounterTripsAfterSixNetOverLimitSamples) {
-  SafetyConfig config;
+  SafetySettings config;
   config.power_limit = 200.0;
   CommandGuard guard(config, go1TorqueLimits());
   SafetyMonitor safety(config);
@@ -184,7 +184,7 @@ TEST(CommandGuard, PowerCounterTripsAfterSixNetOverLimitSamples) {
 }
 
 TEST(CommandGuard, WatchdogTripsPastTheTimeout) {
-  SafetyConfig config;
+  SafetySettings config;
   config.comm_timeout = 0.02;
   {
     CommandGuard guard(config, go1TorqueLimits());
@@ -204,7 +204,7 @@ TEST(CommandGuard, WatchdogTripsPastTheTimeout) {
 }
 
 TEST(CommandGuard, StanceFeetOutsideTheHeightBandTrip) {
-  SafetyConfig config;
+  SafetySettings config;
   config.max_foot_height_spread = 0.25;
   std::array<Vec3, kNumLegs> feet{Vec3(0.2, -0.15, 0.02), Vec3(0.2, 0.15, 0.02), Vec3(-0.2, -0.15, 0.02),
                                   Vec3(-0.2, 0.15, 0.02)};
@@ -238,7 +238,7 @@ SensorData lyingSample(double t) {
 }
 
 TEST(CommandGuard, StartGateNeedsConsecutiveSaneSamples) {
-  SafetyConfig config;
+  SafetySettings config;
   config.start_samples = 4;
   CommandGuard guard(config, go1TorqueLimits());
   EXPECT_FALSE(guard.sensorsVerified());
@@ -262,7 +262,7 @@ TEST(CommandGuard, StartGateNeedsConsecutiveSaneSamples) {
 }
 
 TEST(CommandGuard, StartGateNamesWhatIsNotSane) {
-  const SafetyConfig config;
+  const SafetySettings config;
   auto problemWith = [&](const SensorData& s) {
     CommandGuard guard(config, go1TorqueLimits());
     guard.checkStartSample(s, true);
@@ -311,7 +311,7 @@ TEST(CommandGuard, SafetyKeysAreReadAndValidated) {
       EXPECT_NE(std::string(e.what()).find("safety." + key), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW(CommandGuard(SafetyConfig{}, Vec12::Zero()), std::invalid_argument);
+  EXPECT_THROW(CommandGuard(SafetySettings{}, Vec12::Zero()), std::invalid_argument);
 }
 
 // The controller with a scripted state estimate (the sensor samples drive the guard).

@@ -2,6 +2,9 @@
 // section is read, and bad values give errors that name the key.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "quietstep/common/config_reader.h"
 #include "quietstep/common/paths.h"
 #include "quietstep/control/controller_config.h"
@@ -32,11 +35,15 @@ TEST(ControllerConfig, OverridesOnlyWhatIsNamed) {
   EXPECT_EQ(c.gait.type, "trot");
 }
 
-TEST(ControllerConfig, ReadsMpcWeightsInCheetahOrder) {
+TEST(ControllerConfig, ReadsTheConvexMpcWeights) {
   const ControllerConfig c = controllerConfigFromYaml(
-      "mpc:\n  weights: {orientation: [1, 2, 3], position: [4, 5, 6], angular_velocity: [7, 8, 9], velocity: [10, "
-      "11, 12]}");
-  for (int i = 0; i < 12; ++i) EXPECT_DOUBLE_EQ(c.mpc.weights[i], i + 1.0);
+      "cmpc:\n  weights: {orientation: [1, 2, 3], position: [4, 5, 6], angular_velocity: [7, 8, 9], velocity: [10, "
+      "11, 12]}\n  force_weight: 1.0e-4");
+  EXPECT_EQ(c.cmpc.orientation, Vec3(1, 2, 3));
+  EXPECT_EQ(c.cmpc.position, Vec3(4, 5, 6));
+  EXPECT_EQ(c.cmpc.angular_velocity, Vec3(7, 8, 9));
+  EXPECT_EQ(c.cmpc.velocity, Vec3(10, 11, 12));
+  EXPECT_DOUBLE_EQ(c.cmpc.force, 1e-4);
 }
 
 TEST(ControllerConfig, RejectsBadValuesNamingTheKey) {
@@ -44,11 +51,13 @@ TEST(ControllerConfig, RejectsBadValuesNamingTheKey) {
   expectErrorMentions("mpc: {dt: -1}", "mpc.dt");
   expectErrorMentions("gait: {type: gallop}", "gait.type");
   expectErrorMentions("swing: {lift_fraction: 1.5}", "swing.lift_fraction");
-  expectErrorMentions("wbic: {kp_body: [1, 2]}", "wbic.kp_body");
+  expectErrorMentions("wbic: {body: {kp: [1, 2]}}", "wbic.body.kp");
   expectErrorMentions("stance_gains: {kp: [1, 2, .nan]}", "stance_gains.kp");
   expectErrorMentions("safety: {max_roll: abc}", "safety.max_roll");
   expectErrorMentions("body_heigth: 0.3", "body_heigth");  // typo: unknown key
-  expectErrorMentions("mpc: {weights: {pitch: [1]}}", "mpc.weights.pitch");
+  expectErrorMentions("cmpc: {weights: {pitch: [1]}}", "cmpc.weights.pitch");
+  expectErrorMentions("mpc: {friction_coefficient: 0.4}", "mpc.friction_coefficient");  // one key: the root's
+  expectErrorMentions("kalman: {foot_radius: 0.02}", "kalman.foot_radius");            // the model's
   expectErrorMentions("gait: [1, 2]", "gait");
   expectErrorMentions("mpc: {horizon: [", "invalid YAML");
 }
@@ -91,6 +100,44 @@ TEST(ControllerConfig, EchoListsEverySection) {
   for (const char* section : {"gait:", "swing:", "foothold:", "mpc:", "wbic:", "stance_gains:", "swing_gains:",
                               "stand_up:", "safety:", "command_limits:", "terrain:"})
     EXPECT_NE(text.find(section), std::string::npos) << section;
+}
+
+// config/cmpc.yaml is the echo of the embedded defaults, byte for byte (regenerate it with
+// `quietstep run --controller cmpc --echo-config > config/cmpc.yaml`): the listing cannot go stale.
+TEST(ControllerConfig, ShippedProfileIsTheEchoOfTheDefaults) {
+  std::ifstream in(shippedProfile());
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), echo(ControllerConfig{}));
+}
+
+// The echo is a profile: read back, it gives the same values (numbers in their shortest exact form).
+TEST(ControllerConfig, EchoReadsBackToTheSameValues) {
+  ControllerConfig stairs = loadControllerConfig(projectPath("config/stairs.yaml"));
+  stairs.body_height = 0.1 + 0.2;  // 0.30000000000000004: not a short decimal
+  const ControllerConfig back = controllerConfigFromYaml(echo(stairs));
+  EXPECT_EQ(back.body_height, stairs.body_height);
+  EXPECT_EQ(echo(back), echo(stairs));
+  EXPECT_EQ(back.terrain.foothold_search.search_radius, 0.10);
+  EXPECT_EQ(back.terrain.stair_stance_gains.kd, Vec3(2, 1, 1));
+}
+
+// validate() checks values set in code against the ranges a profile is read with.
+TEST(ControllerConfig, ValidateChecksValuesSetInCode) {
+  ControllerConfig c;
+  c.wbic.foot.kp = Vec3(500, 500, 1e6);
+  try {
+    validate(c);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("wbic.foot.kp[2]"), std::string::npos) << e.what();
+  }
+  c = ControllerConfig{};
+  c.friction_coefficient = 0.0;
+  EXPECT_THROW(validate(c), ConfigError);
+  c = ControllerConfig{};
+  c.terrain.stair_gait.type = "stand";
+  EXPECT_THROW(validate(c), ConfigError);
 }
 
 }  // namespace

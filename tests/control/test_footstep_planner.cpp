@@ -17,7 +17,7 @@ std::array<Vec3, kNumLegs> nominalFeet() {
 planning::FootholdPlanner footholds() {
   std::array<Vec3, kNumLegs> nominal;
   for (Leg leg : kAllLegs) nominal[legIndex(leg)] = Vec3(frontSign(leg) * 0.19, leftSign(leg) * 0.13, 0.0);
-  return planning::FootholdPlanner(nominal, planning::FootholdParams{});
+  return planning::FootholdPlanner(nominal, planning::FootholdSettings{});
 }
 
 BodyMotion movingBody(double vx) {
@@ -32,7 +32,7 @@ BodyMotion movingBody(double vx) {
 
 class FootstepPlannerTest : public ::testing::Test {
  protected:
-  FootstepPlanner planner_{gait::GaitSchedule::trot(0.25, 0.25), planning::SwingParams{}, footholds()};
+  FootstepPlanner planner_{gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds()};
 };
 
 TEST_F(FootstepPlannerTest, FollowsTheTrotScheduleAndStartsSwingsAtTheFoot) {
@@ -252,7 +252,7 @@ TEST_F(FootstepPlannerTest, TheGroundUnderAStanceFootIsWhereItTouchedDown) {
 }
 
 TEST(MpcProblemBuilder, ConvertsTrunkReferencesToTheComAndFeetToContactPoints) {
-  FootstepPlanner planner(gait::GaitSchedule::stand(), planning::SwingParams{}, footholds());
+  FootstepPlanner planner(gait::GaitSchedule::stand(), planning::SwingSettings{}, footholds());
   const auto feet = nominalFeet();
   planner.reset(0.0, feet);
   const BodyMotion body = movingBody(0.5);

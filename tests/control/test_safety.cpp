@@ -34,7 +34,7 @@ SensorData plausibleSample(double t) {
 }
 
 TEST(SafetyMonitor, TripsOnTiltHeightAndNonFiniteState) {
-  SafetyConfig config;
+  SafetySettings config;
   {
     SafetyMonitor m(config);
     EXPECT_EQ(m.checkState(standingState(0.3), 0.3, true), SafetyFault::kNone);
@@ -68,7 +68,7 @@ TEST(SafetyMonitor, TripsOnTiltHeightAndNonFiniteState) {
 }
 
 TEST(SafetyMonitor, RejectedSamplesTripOnlyPastTheLimit) {
-  SafetyConfig config;
+  SafetySettings config;
   config.max_rejected_samples = 4;
   SafetyMonitor m(config);
   for (int n = 0; n <= 4; ++n) EXPECT_EQ(m.reportRejectedSamples(n, "x"), SafetyFault::kNone);
@@ -77,7 +77,7 @@ TEST(SafetyMonitor, RejectedSamplesTripOnlyPastTheLimit) {
 }
 
 TEST(SafetyMonitor, WbcFailuresTripOnlyPastTheLimit) {
-  SafetyConfig config;
+  SafetySettings config;
   config.max_wbc_failures = 3;
   SafetyMonitor m(config);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(m.reportWbc(false), SafetyFault::kNone);

@@ -37,6 +37,9 @@ model::RobotModel& go1Model() {
   return model;
 }
 
+// The filter's foot radius is the model's (the MJCF's foot sphere).
+const double kFootRadius = go1Model().legGeometry(Leg::FR).foot_radius;
+
 ContactExpectation allStance(double progress = 0.5) {
   ContactExpectation c;
   c.stance.fill(true);
@@ -85,7 +88,7 @@ TEST(ContactTrust, ForceFactorAroundTheThreshold) {
 }
 
 TEST(ContactTrust, CombinesScheduleAndForce) {
-  const KalmanFilterConfig c;  // threshold 20 N, ramp 0.2, measured-contact trust 0.5
+  const KalmanFilterSettings c;  // threshold 20 N, ramp 0.2, measured-contact trust 0.5
   const double loaded = 40.0;
   // Mid-stance and loaded: full trust. Scheduled stance without force: none.
   EXPECT_DOUBLE_EQ(contactTrust(true, 0.5, loaded, c), 1.0);
@@ -107,8 +110,8 @@ TEST(ContactTrust, CombinesScheduleAndForce) {
 // ---------------------------------------------------------------------------------------
 // Configuration.
 
-TEST(KalmanFilterConfig, DefaultsAreLeggedControlsGo1Table) {
-  const KalmanFilterConfig c;
+TEST(KalmanFilterSettings, DefaultsAreLeggedControlsGo1Table) {
+  const KalmanFilterSettings c;
   EXPECT_NO_THROW(c.validate());
   EXPECT_EQ(c.imu_process_noise_position, 0.02);
   EXPECT_EQ(c.imu_process_noise_velocity, 0.02);
@@ -116,18 +119,16 @@ TEST(KalmanFilterConfig, DefaultsAreLeggedControlsGo1Table) {
   EXPECT_EQ(c.foot_sensor_noise_position, 0.005);
   EXPECT_EQ(c.foot_sensor_noise_velocity, 0.1);
   EXPECT_EQ(c.foot_height_sensor_noise, 0.01);
-  EXPECT_EQ(c.foot_radius, 0.02);
   EXPECT_EQ(c.stance_ramp_fraction, 0.2);
-  EXPECT_EQ(go1Model().legGeometry(Leg::FR).foot_radius, c.foot_radius);
 }
 
 struct BadValue {
   std::string field;
-  std::function<void(KalmanFilterConfig&)> set;
+  std::function<void(KalmanFilterSettings&)> set;
 };
 
-TEST(KalmanFilterConfig, ValidationNamesTheBadField) {
-  using C = KalmanFilterConfig;
+TEST(KalmanFilterSettings, ValidationNamesTheBadField) {
+  using C = KalmanFilterSettings;
   const std::vector<BadValue> cases = {
       {"imu_process_noise_position", [](C& c) { c.imu_process_noise_position = 0.0; }},
       {"imu_process_noise_position", [](C& c) { c.imu_process_noise_position = kNaN; }},
@@ -136,8 +137,6 @@ TEST(KalmanFilterConfig, ValidationNamesTheBadField) {
       {"foot_sensor_noise_position", [](C& c) { c.foot_sensor_noise_position = -0.1; }},
       {"foot_sensor_noise_velocity", [](C& c) { c.foot_sensor_noise_velocity = std::numeric_limits<double>::infinity(); }},
       {"foot_height_sensor_noise", [](C& c) { c.foot_height_sensor_noise = 0.0; }},
-      {"foot_radius", [](C& c) { c.foot_radius = -0.01; }},
-      {"foot_radius", [](C& c) { c.foot_radius = kNaN; }},
       {"contact_force_threshold", [](C& c) { c.contact_force_threshold = 0.0; }},
       {"stance_ramp_fraction", [](C& c) { c.stance_ramp_fraction = 0.0; }},
       {"stance_ramp_fraction", [](C& c) { c.stance_ramp_fraction = 0.51; }},
@@ -152,7 +151,7 @@ TEST(KalmanFilterConfig, ValidationNamesTheBadField) {
       {"max_dt", [](C& c) { c.max_dt = 0.0; }},
   };
   for (const BadValue& bad : cases) {
-    KalmanFilterConfig c;
+    KalmanFilterSettings c;
     bad.set(c);
     try {
       c.validate();
@@ -163,10 +162,9 @@ TEST(KalmanFilterConfig, ValidationNamesTheBadField) {
     EXPECT_THROW(LinearKalmanFilter(go1Model(), c), std::invalid_argument) << bad.field;
   }
   // Edges that are allowed.
-  KalmanFilterConfig edges;
+  KalmanFilterSettings edges;
   edges.stance_ramp_fraction = 0.5;
   edges.measured_contact_trust = 0.0;
-  edges.foot_radius = 0.0;
   edges.low_trust_noise_gain = 0.0;
   EXPECT_NO_THROW(edges.validate());
 }
@@ -175,7 +173,7 @@ TEST(KalmanFilterConfig, ValidationNamesTheBadField) {
 // Synthetic data.
 
 TEST(LinearKalmanFilter, NameAndFirstSampleInitialisesFromTheKinematics) {
-  KalmanFilterConfig config;
+  KalmanFilterSettings config;
   config.initial_position_x = 1.5;
   config.initial_position_y = -0.25;
   LinearKalmanFilter kf(go1Model(), config);
@@ -188,13 +186,13 @@ TEST(LinearKalmanFilter, NameAndFirstSampleInitialisesFromTheKinematics) {
   ASSERT_TRUE(kf.update(s, allStance()));
   EXPECT_TRUE(kf.initialized());
   // Stand pose: the foot centres are 2 * 0.213 cos(0.8) below the trunk, one radius above z = 0.
-  const double height = config.foot_radius + 2.0 * 0.213 * std::cos(0.8);
+  const double height = kFootRadius + 2.0 * 0.213 * std::cos(0.8);
   EXPECT_NEAR((kf.state().position_world - Vec3(1.5, -0.25, height)).norm(), 0.0, 1e-9);
   EXPECT_EQ(kf.state().velocity_world, Vec3::Zero());
   for (Leg leg : kAllLegs) {
     const Vec3 r = model::legForwardKinematics(go1Model().legGeometry(leg), kStandJoints).position_body;
     EXPECT_NEAR((kf.footPositionWorld(leg) - (kf.state().position_world + r)).norm(), 0.0, 1e-12);
-    EXPECT_NEAR(kf.footPositionWorld(leg).z(), config.foot_radius, 1e-9);
+    EXPECT_NEAR(kf.footPositionWorld(leg).z(), kFootRadius, 1e-9);
   }
   // Orientation, angular velocity and joints are the sample's.
   EXPECT_EQ(kf.state().omega_body, s.imu_gyro_body);
@@ -241,7 +239,7 @@ TEST(LinearKalmanFilter, FeetInSwingIntegrateConstantAccelerationExactly) {
 }
 
 TEST(LinearKalmanFilter, LongGapIsIntegratedAsMaxDt) {
-  KalmanFilterConfig config;
+  KalmanFilterSettings config;
   config.max_dt = 0.05;
   LinearKalmanFilter kf(go1Model(), config);
   const Vec3 a(0.0, 0.0, 1.0);
@@ -282,7 +280,7 @@ double horizontalCommonModeVariance(const Mat18& P, int axis) {
 // Standing still with the feet loaded: the estimate stays put and the covariance is a
 // covariance (symmetric, positive semi-definite, horizontal part within its bound).
 TEST(LinearKalmanFilter, StandingStillStaysPutAndCovarianceStaysBounded) {
-  KalmanFilterConfig config;
+  KalmanFilterSettings config;
   config.max_horizontal_variance = 1e-3;
   LinearKalmanFilter kf(go1Model(), config);
   Vec3 p0;
@@ -370,7 +368,7 @@ TEST(LinearKalmanFilter, NonFiniteFirstSampleDoesNotInitialise) {
 }
 
 TEST(LinearKalmanFilter, ResetReinitialisesFromTheNextSample) {
-  KalmanFilterConfig config;
+  KalmanFilterSettings config;
   config.initial_position_x = 0.3;
   LinearKalmanFilter kf(go1Model(), config);
   double t = 0.0;
@@ -382,7 +380,7 @@ TEST(LinearKalmanFilter, ResetReinitialisesFromTheNextSample) {
   ASSERT_TRUE(kf.update(syntheticSample(0.0, Quat::Identity(), Vec3::Zero(), 30.0), allStance()));
   EXPECT_EQ(kf.state().velocity_world, Vec3::Zero());
   EXPECT_NEAR(kf.state().position_world.x(), 0.3, 1e-15);
-  EXPECT_NEAR(kf.state().position_world.z(), config.foot_radius + 2.0 * 0.213 * std::cos(0.8), 1e-9);
+  EXPECT_NEAR(kf.state().position_world.z(), kFootRadius + 2.0 * 0.213 * std::cos(0.8), 1e-9);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -445,8 +443,8 @@ class StandingInMujoco : public ::testing::Test {
     return e;
   }
 
-  KalmanFilterConfig configAtTruth() {
-    KalmanFilterConfig config;
+  KalmanFilterSettings configAtTruth() {
+    KalmanFilterSettings config;
     const Vec3 p = robot_.groundTruth().state.position_world;
     config.initial_position_x = p.x();
     config.initial_position_y = p.y();
@@ -470,7 +468,7 @@ TEST_F(StandingInMujoco, HeightAndVelocityMatchGroundTruth) {
   LinearKalmanFilter kf(go1Model(), configAtTruth());
   const Errors e = run(kf, 2.0, allStance());
   report(e);
-  EXPECT_GT(e.min_foot_force, KalmanFilterConfig{}.contact_force_threshold);  // all four feet fully trusted
+  EXPECT_GT(e.min_foot_force, KalmanFilterSettings{}.contact_force_threshold);  // all four feet fully trusted
   for (double trust : kf.contactTrusts()) EXPECT_EQ(trust, 1.0);
   // The height error is MuJoCo's soft-contact penetration of the feet (~2 mm): the filter
   // assumes the foot centres one radius above the floor.
@@ -486,7 +484,7 @@ TEST_F(StandingInMujoco, MeasuredContactAloneIsEnough) {
   LinearKalmanFilter kf(go1Model(), configAtTruth());
   const Errors e = run(kf, 2.5, allSwing(), 1.0);
   report(e);
-  for (double trust : kf.contactTrusts()) EXPECT_DOUBLE_EQ(trust, KalmanFilterConfig{}.measured_contact_trust);
+  for (double trust : kf.contactTrusts()) EXPECT_DOUBLE_EQ(trust, KalmanFilterSettings{}.measured_contact_trust);
   EXPECT_LT(e.max_height, 0.003);
   EXPECT_LT(e.max_velocity, 0.003);
 }
@@ -518,7 +516,7 @@ TEST_F(StandingInMujoco, PushedTrunkWithPlantedFeet) {
 // The rolling-foot velocity model against the still-centre one (Cheetah's), same pushes.
 TEST_F(StandingInMujoco, RollingFeetModelIsCloserToTruth) {
   addPushes(robot_);
-  KalmanFilterConfig still_centre = configAtTruth();
+  KalmanFilterSettings still_centre = configAtTruth();
   still_centre.rolling_feet = false;
   LinearKalmanFilter rolling(go1Model(), configAtTruth()), still(go1Model(), still_centre);
   double sum_sq_rolling = 0.0, sum_sq_still = 0.0;
@@ -540,7 +538,7 @@ TEST_F(StandingInMujoco, RollingFeetModelIsCloserToTruth) {
 // an absurdly tight bound (0.3 mm standard deviation).
 TEST_F(StandingInMujoco, HorizontalVarianceBoundBarelyChangesTheEstimate) {
   addPushes(robot_);
-  KalmanFilterConfig tight = configAtTruth();
+  KalmanFilterSettings tight = configAtTruth();
   tight.max_horizontal_variance = 1e-7;
   LinearKalmanFilter normal(go1Model(), configAtTruth()), bounded(go1Model(), tight);
   double max_dv = 0.0, max_dp = 0.0;

@@ -77,7 +77,7 @@ TEST(SensorCheck, JointJustInsideTheMarginPasses) {
 }
 
 TEST(SensorCheck, FrozenImuIsRejectedAfterTheConfiguredRepeats) {
-  SensorCheckConfig c;
+  SensorCheckSettings c;
   c.frozen_imu_samples = 5;
   SensorCheck check(c, kMin, kMax);
   SensorData frozen = good(0);
@@ -93,7 +93,7 @@ TEST(SensorCheck, FrozenImuIsRejectedAfterTheConfiguredRepeats) {
 }
 
 TEST(SensorCheck, BadConfigurationIsNamed) {
-  SensorCheckConfig c;
+  SensorCheckSettings c;
   c.frozen_imu_samples = 1;
   try {
     SensorCheck check(c, kMin, kMax);

@@ -93,7 +93,7 @@ MpcProblem makeProblem(const ProblemSpec& spec) {
   return problem;
 }
 
-MpcSolution solve(const MpcProblem& problem, const ConvexMpcWeights& weights = {}) {
+MpcSolution solve(const MpcProblem& problem, const ConvexMpcSettings& weights = {}) {
   ConvexMpc mpc(weights);
   mpc.setProblem(problem);
   mpc.iterate();
@@ -234,7 +234,7 @@ struct Condensed {
   double alpha = 0.0;
 };
 
-Condensed condenseProblem(const MpcProblem& problem, const ConvexMpcWeights& weights = {}) {
+Condensed condenseProblem(const MpcProblem& problem, const ConvexMpcSettings& weights = {}) {
   Condensed c;
   c.q_diag = cmpc::stateWeightDiagonal(weights);
   c.alpha = weights.force;
@@ -451,7 +451,7 @@ TEST(ConvexMpc, StandingStillHoldsTheWeightEvenlyOnFourFeet) {
 // With a negligible force penalty every step of the plan holds the weight, and the body stays put.
 TEST(ConvexMpc, StandingStillWithNegligibleForcePenaltyHoldsTheWeightAtEveryStep) {
   const MpcProblem problem = makeProblem(ProblemSpec{});
-  ConvexMpcWeights weights;
+  ConvexMpcSettings weights;
   weights.force = 1e-9;
   const MpcSolution solution = solve(problem, weights);
   ASSERT_EQ(solution.status, MpcStatus::kOk);
@@ -492,7 +492,7 @@ TEST(ConvexMpc, LeverArmsFollowThePlannedFeetOverTheHorizon) {
   for (int k = 10; k < problem.horizon; ++k) {
     for (Vec3& foot : problem.feet_world[k]) foot.x() += 0.1;
   }
-  ConvexMpcWeights weights;
+  ConvexMpcSettings weights;
   weights.force = 1e-9;
   const MpcSolution solution = solve(problem, weights);
   ASSERT_EQ(solution.status, MpcStatus::kOk);
@@ -683,8 +683,8 @@ TEST(ConvexMpc, MaxNormalForceCapsTheForces) {
 // the previous successful solve (here a flight phase, which needs no QP) are not passed off
 // as a solution.
 TEST(ConvexMpc, QpFailureIsReportedAndStaleForcesAreDropped) {
-  ConvexMpcWeights weights;
-  weights.state.setZero();
+  ConvexMpcSettings weights;
+  weights.orientation = weights.position = weights.angular_velocity = weights.velocity = Vec3::Zero();
   weights.force = 0.0;
   ConvexMpc mpc(weights);
   MpcProblem flight = makeProblem(ProblemSpec{});

@@ -171,7 +171,7 @@ struct ReferenceSurface {
 // PCA of the world-frame cell centres within normal_radius, by Eigen's iterative solver and a two-pass
 // covariance.
 ReferenceSurface referencePca(const ElevationMap& map, int ix, int iy) {
-  const ElevationMapConfig& k = map.config();
+  const ElevationMapSettings& k = map.config();
   const double r = k.normal_radius / k.resolution;
   std::vector<Vec3> points;
   const int m = static_cast<int>(std::ceil(r));
@@ -520,14 +520,14 @@ TEST(ElevationMap, InvalidPointsAreCountedAndMalformedInputThrows) {
 }
 
 TEST(ElevationMap, ConfigValidationNamesTheField) {
-  auto expectRejected = [](const std::function<void(ElevationMapConfig&)>& edit, const std::string& field) {
-    ElevationMapConfig config;
+  auto expectRejected = [](const std::function<void(ElevationMapSettings&)>& edit, const std::string& field) {
+    ElevationMapSettings config;
     edit(config);
     try {
       ElevationMap map(config);
       ADD_FAILURE() << "accepted a bad " << field;
     } catch (const std::invalid_argument& e) {
-      EXPECT_THAT(e.what(), HasSubstr("ElevationMapConfig." + field));
+      EXPECT_THAT(e.what(), HasSubstr("ElevationMapSettings." + field));
     }
   };
   const double nan = std::nan("");
@@ -554,8 +554,8 @@ TEST(ElevationMap, ConfigValidationNamesTheField) {
   expectRejected([](auto& c) { c.max_edge_distance = 0.01; }, "max_edge_distance");
   expectRejected([](auto& c) { c.min_normal_support = 0.0; }, "min_normal_support");
   expectRejected([](auto& c) { c.min_normal_support = 1.5; }, "min_normal_support");
-  EXPECT_NO_THROW({ ElevationMap map{ElevationMapConfig{}}; });
-  ElevationMapConfig odd;
+  EXPECT_NO_THROW({ ElevationMap map{ElevationMapSettings{}}; });
+  ElevationMapSettings odd;
   odd.resolution = 0.03;
   odd.length = 2.97;  // 99 cells
   EXPECT_EQ(ElevationMap(odd).cellsPerSide(), 99);
@@ -568,7 +568,7 @@ TEST(ElevationMap, StepEdgesAndTheirBandAreNotSteppableTreadsAre) {
   ElevationMap map;
   fuseTerrain(map, stepTerrain);
   map.updateSurface();
-  const ElevationMapConfig& k = map.config();
+  const ElevationMapSettings& k = map.config();
   const int n = map.cellsPerSide();
   int steppable_cells = 0;
   for (int iy = 0; iy < n; ++iy) {
@@ -626,7 +626,7 @@ TEST(ElevationMap, SurfaceLayersMatchABruteForceReference) {
     ElevationMap map;
     fuseTerrain(map, randomTerrain(seed), 0.002);
     map.updateSurface();
-    const ElevationMapConfig& k = map.config();
+    const ElevationMapSettings& k = map.config();
     const int n = map.cellsPerSide();
     std::vector<std::pair<int, int>> edges;
     for (int iy = 0; iy < n; ++iy) {
@@ -776,7 +776,7 @@ TEST(ElevationMap, StaircaseSeenByADepthCameraIsMappedAccurately) {
 // Foothold search
 
 // Exhaustive: every cell of the map, scored by the header formula.
-FootholdChoice bruteForceFoothold(const ElevationMap& map, double nx, double ny, const FootholdSearchConfig& k,
+FootholdChoice bruteForceFoothold(const ElevationMap& map, double nx, double ny, const FootholdSearchSettings& k,
                                   const std::optional<std::pair<Vec3, double>>& region) {
   auto inRegion = [&](double x, double y) {
     return !region || std::hypot(x - region->first.x(), y - region->first.y()) <= region->second;
@@ -831,7 +831,7 @@ TEST(FootholdSearch, MatchesAnExhaustiveScorerOnRandomMaps) {
     fuseTerrain(map, randomTerrain(seed), 0.002);
     map.updateSurface();
     for (int trial = 0; trial < 400; ++trial) {
-      FootholdSearchConfig k;
+      FootholdSearchSettings k;
       k.search_radius = 0.02 + 0.15 * unit(rng);
       k.distance_weight = weight(rng);
       k.slope_weight = 0.2 * weight(rng);
@@ -888,7 +888,7 @@ TEST(FootholdSearch, ANominalFootholdOnAStairEdgeMovesOntoATread) {
   ElevationMap map;
   fuseTerrain(map, stepTerrain);
   map.updateSurface();
-  const FootholdSearchConfig k;
+  const FootholdSearchSettings k;
   for (const double nx : {kStepX - 0.03, kStepX - 0.005, kStepX, kStepX + 0.005, kStepX + 0.03}) {
     const FootholdChoice choice = searchFoothold(map, nx, 0.105, k);
     ASSERT_TRUE(choice.known && choice.steppable && choice.adjusted) << nx;
@@ -919,7 +919,7 @@ TEST(FootholdSearch, TheKinematicRegionIsRespected) {
   ElevationMap map;
   fuseTerrain(map, stepTerrain);
   map.updateSurface();
-  const FootholdSearchConfig k;
+  const FootholdSearchSettings k;
   // Unconstrained, a nominal just below the edge steps back onto the floor ...
   const FootholdChoice free_choice = searchFoothold(map, kStepX - 0.01, 0.0, k);
   ASSERT_TRUE(free_choice.steppable);
@@ -941,20 +941,20 @@ TEST(FootholdSearch, TheKinematicRegionIsRespected) {
 
 TEST(FootholdSearch, AnUnknownMapKeepsTheNominal) {
   ElevationMap map;
-  const FootholdChoice choice = searchFoothold(map, 0.2, -0.1, FootholdSearchConfig{});
+  const FootholdChoice choice = searchFoothold(map, 0.2, -0.1, FootholdSearchSettings{});
   EXPECT_FALSE(choice.known);
   EXPECT_FALSE(choice.adjusted);
   EXPECT_FALSE(choice.steppable);
   expectVecNear(choice.position_world, Vec3(0.2, -0.1, 0.0), 0.0);
   expectVecNear(choice.normal_world, Vec3::UnitZ(), 0.0);
   // Far outside the map too.
-  EXPECT_FALSE(searchFoothold(map, 1e6, -1e6, FootholdSearchConfig{}).known);
+  EXPECT_FALSE(searchFoothold(map, 1e6, -1e6, FootholdSearchSettings{}).known);
 }
 
 TEST(FootholdSearch, ConfigAndInputValidation) {
   ElevationMap map;
-  auto expectRejected = [&](const std::function<void(FootholdSearchConfig&)>& edit, const std::string& field) {
-    FootholdSearchConfig k;
+  auto expectRejected = [&](const std::function<void(FootholdSearchSettings&)>& edit, const std::string& field) {
+    FootholdSearchSettings k;
     edit(k);
     try {
       searchFoothold(map, 0.0, 0.0, k);
@@ -970,13 +970,13 @@ TEST(FootholdSearch, ConfigAndInputValidation) {
   expectRejected([](auto& k) { k.edge_weight = -kInf; }, "edge_weight");
   expectRejected([](auto& k) { k.edge_clearance = -0.01; }, "edge_clearance");
   expectRejected([](auto& k) { k.edge_clearance = 0.2; }, "max_edge_distance");  // beyond the map's horizon
-  EXPECT_THROW(searchFoothold(map, std::nan(""), 0.0, FootholdSearchConfig{}), std::invalid_argument);
-  EXPECT_THROW(searchFoothold(map, 0.0, kInf, FootholdSearchConfig{}), std::invalid_argument);
-  EXPECT_THROW(searchFoothold(map, 0.0, 0.0, FootholdSearchConfig{}, std::pair{Vec3(0, 0, 0), -1.0}),
+  EXPECT_THROW(searchFoothold(map, std::nan(""), 0.0, FootholdSearchSettings{}), std::invalid_argument);
+  EXPECT_THROW(searchFoothold(map, 0.0, kInf, FootholdSearchSettings{}), std::invalid_argument);
+  EXPECT_THROW(searchFoothold(map, 0.0, 0.0, FootholdSearchSettings{}, std::pair{Vec3(0, 0, 0), -1.0}),
                std::invalid_argument);
-  EXPECT_THROW(searchFoothold(map, 0.0, 0.0, FootholdSearchConfig{}, std::pair{Vec3(std::nan(""), 0, 0), 1.0}),
+  EXPECT_THROW(searchFoothold(map, 0.0, 0.0, FootholdSearchSettings{}, std::pair{Vec3(std::nan(""), 0, 0), 1.0}),
                std::invalid_argument);
-  EXPECT_NO_THROW(validate(FootholdSearchConfig{}));
+  EXPECT_NO_THROW(validate(FootholdSearchSettings{}));
 }
 
 // ---------------------------------------------------------------------------------------------------

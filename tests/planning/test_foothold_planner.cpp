@@ -27,10 +27,10 @@ std::array<Vec3, kNumLegs> nominalFeet() {
   return feet;
 }
 
-FootholdPlanner planner(FootholdParams params = {}) { return FootholdPlanner(nominalFeet(), params); }
+FootholdPlanner planner(FootholdSettings params = {}) { return FootholdPlanner(nominalFeet(), params); }
 
 // The header formula written out per component with scalar trigonometry, no Eigen rotations.
-Vec3 referenceFoothold(Leg leg, const FootholdInput& in, double t_td, const FootholdParams& p) {
+Vec3 referenceFoothold(Leg leg, const FootholdInput& in, double t_td, const FootholdSettings& p) {
   const Vec3 hip = nominalFeet()[legIndex(leg)];
   const double c = std::cos(in.yaw), s = std::sin(in.yaw);
   const double vcx = c * in.velocity_cmd_body.x() - s * in.velocity_cmd_body.y();
@@ -88,7 +88,7 @@ TEST(FootholdPlanner, VelocityErrorAddsCaptureTermWithGainSqrtHOverG) {
   const double gain = std::sqrt(0.3 / 9.81);  // ~0.1749 s, the LIP time constant
   const Vec3 hip(0.19, 0.13, 0.0);
   for (const double scale : {0.0, 1.0, 2.0}) {
-    FootholdParams params;
+    FootholdSettings params;
     params.capture_gain_scale = scale;
     const Vec3 foot = planner(params).plan(Leg::FL, in, 0.05);
     expectVecNear(foot, hip + scale * gain * Vec3(0.2, -0.1, 0.0), kTol);
@@ -143,7 +143,7 @@ TEST(FootholdPlanner, ClampEngagesPerAxisAroundTheHip) {
   const double gain = std::sqrt(0.30 / 9.81);
   expectVecNear(fp.plan(Leg::FR, in, 0.0), Vec3(0.19 + 0.25, -0.13 + 0.5 * gain, 0.0), kTol);
   // A tighter box, with a yaw and a moving body: the offset is measured from hip_td in the world frame.
-  FootholdParams tight;
+  FootholdSettings tight;
   tight.max_offset = 0.1;
   in.yaw = 1.1;
   in.position_world = Vec3(0.5, -0.4, 0.3);
@@ -201,7 +201,7 @@ TEST(FootholdPlanner, LeftRightMirrorSymmetry) {
 }
 
 TEST(FootholdPlanner, GeneralCasesMatchScalarReference) {
-  FootholdParams params;
+  FootholdSettings params;
   params.gravity = 9.79;
   params.capture_gain_scale = 0.8;
   params.max_offset = 0.18;
@@ -233,7 +233,7 @@ TEST(FootholdPlanner, VerticalComponentsAreIgnored) {
   const FootholdPlanner fp = planner();
   std::array<Vec3, kNumLegs> feet_other_z = nominalFeet();
   for (Vec3& f : feet_other_z) f.z() = 0.7;
-  const FootholdPlanner other(feet_other_z, FootholdParams{});
+  const FootholdPlanner other(feet_other_z, FootholdSettings{});
   FootholdInput in_z = in;
   in_z.position_world.z() = 1.5;
   in_z.velocity_world.z() = -2.0;
@@ -257,16 +257,16 @@ void expectInvalid(F f, const std::string& part) {
 
 TEST(FootholdPlanner, InvalidArgumentsThrow) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  expectInvalid([] { planner(FootholdParams{0.0, 1.0, 0.25}); }, "gravity");
-  expectInvalid([] { planner(FootholdParams{9.81, -0.5, 0.25}); }, "capture_gain_scale");
-  expectInvalid([] { planner(FootholdParams{9.81, 1.0, 0.0}); }, "max_offset");
-  expectInvalid([&] { planner(FootholdParams{9.81, 1.0, nan}); }, "max_offset");
+  expectInvalid([] { planner(FootholdSettings{0.0, 1.0, 0.25}); }, "gravity");
+  expectInvalid([] { planner(FootholdSettings{9.81, -0.5, 0.25}); }, "capture_gain_scale");
+  expectInvalid([] { planner(FootholdSettings{9.81, 1.0, 0.0}); }, "max_offset");
+  expectInvalid([&] { planner(FootholdSettings{9.81, 1.0, nan}); }, "max_offset");
   std::array<Vec3, kNumLegs> bad = nominalFeet();
   bad[legIndex(Leg::RR)].y() = nan;
-  expectInvalid([&] { FootholdPlanner(bad, FootholdParams{}); }, "nominal_foot_body[RR].y");
+  expectInvalid([&] { FootholdPlanner(bad, FootholdSettings{}); }, "nominal_foot_body[RR].y");
   bad[legIndex(Leg::RR)].y() = -0.13;
   bad[legIndex(Leg::RR)].z() = nan;  // z is never used
-  EXPECT_NO_THROW(FootholdPlanner(bad, FootholdParams{}));
+  EXPECT_NO_THROW(FootholdPlanner(bad, FootholdSettings{}));
 
   const FootholdPlanner fp = planner();
   FootholdInput in;

@@ -22,15 +22,15 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct SwingCase {
   Vec3 liftoff, touchdown;
   double duration;
-  SwingParams params;
+  SwingSettings params;
 };
 
 std::vector<SwingCase> cases() {
   return {
-      {Vec3(0.10, -0.05, 0.02), Vec3(0.25, 0.03, -0.01), 0.30, SwingParams{0.08, 0.35}},  // step down
-      {Vec3(-0.2, 0.13, 0.00), Vec3(-0.1, 0.10, 0.06), 0.25, SwingParams{0.06, 0.5}},     // step up
-      {Vec3(1.0, 2.0, 0.00), Vec3(0.9, 2.05, 0.00), 0.40, SwingParams{0.10, 0.2}},        // backwards
-      {Vec3(0.0, 0.0, 0.00), Vec3(0.0, 0.00, 0.00), 0.18, SwingParams{0.05, 0.8}},        // in place
+      {Vec3(0.10, -0.05, 0.02), Vec3(0.25, 0.03, -0.01), 0.30, SwingSettings{0.08, 0.35}},  // step down
+      {Vec3(-0.2, 0.13, 0.00), Vec3(-0.1, 0.10, 0.06), 0.25, SwingSettings{0.06, 0.5}},     // step up
+      {Vec3(1.0, 2.0, 0.00), Vec3(0.9, 2.05, 0.00), 0.40, SwingSettings{0.10, 0.2}},        // backwards
+      {Vec3(0.0, 0.0, 0.00), Vec3(0.0, 0.00, 0.00), 0.18, SwingSettings{0.05, 0.8}},        // in place
   };
 }
 
@@ -210,18 +210,18 @@ TEST(SwingTrajectory, InvalidArgumentsThrow) {
   const Vec3 a(0.0, 0.0, 0.0);
   const Vec3 b(0.1, 0.0, 0.0);
   const double inf = std::numeric_limits<double>::infinity();
-  expectInvalid([&] { SwingTrajectory(a, b, 0.0, SwingParams{}); }, "duration");
-  expectInvalid([&] { SwingTrajectory(a, b, -0.2, SwingParams{}); }, "duration");
-  expectInvalid([&] { SwingTrajectory(a, b, inf, SwingParams{}); }, "duration");
-  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingParams{0.0, 0.35}); }, "apex_height");
-  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingParams{-0.05, 0.35}); }, "apex_height");
-  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingParams{kNaN, 0.35}); }, "apex_height");
-  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingParams{0.08, 0.0}); }, "lift_fraction");
-  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingParams{0.08, 1.0}); }, "lift_fraction");
-  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingParams{0.08, kNaN}); }, "lift_fraction");
-  expectInvalid([&] { SwingTrajectory(Vec3(kNaN, 0.0, 0.0), b, 0.2, SwingParams{}); }, "liftoff_world");
-  expectInvalid([&] { SwingTrajectory(a, Vec3(0.0, inf, 0.0), 0.2, SwingParams{}); }, "touchdown_world");
-  SwingTrajectory swing(a, b, 0.2, SwingParams{});
+  expectInvalid([&] { SwingTrajectory(a, b, 0.0, SwingSettings{}); }, "duration");
+  expectInvalid([&] { SwingTrajectory(a, b, -0.2, SwingSettings{}); }, "duration");
+  expectInvalid([&] { SwingTrajectory(a, b, inf, SwingSettings{}); }, "duration");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingSettings{0.0, 0.35}); }, "apex_height");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingSettings{-0.05, 0.35}); }, "apex_height");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingSettings{kNaN, 0.35}); }, "apex_height");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingSettings{0.08, 0.0}); }, "lift_fraction");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingSettings{0.08, 1.0}); }, "lift_fraction");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, SwingSettings{0.08, kNaN}); }, "lift_fraction");
+  expectInvalid([&] { SwingTrajectory(Vec3(kNaN, 0.0, 0.0), b, 0.2, SwingSettings{}); }, "liftoff_world");
+  expectInvalid([&] { SwingTrajectory(a, Vec3(0.0, inf, 0.0), 0.2, SwingSettings{}); }, "touchdown_world");
+  SwingTrajectory swing(a, b, 0.2, SwingSettings{});
   expectInvalid([&] { swing.setTouchdown(Vec3(0.0, 0.0, kNaN)); }, "touchdown_world");
   EXPECT_EQ(swing.touchdown(), b);  // a rejected re-plan leaves the trajectory unchanged
   expectInvalid([&] { swing.position(kNaN); }, "t");
@@ -230,7 +230,7 @@ TEST(SwingTrajectory, InvalidArgumentsThrow) {
 // Terrain clearance raises the apex; a ceiling caps it but keeps a minimum clearance; on a step up
 // x and y wait for step_up_delay; velocity and acceleration stay the derivatives of position.
 TEST(SwingTrajectoryTerrain, ClearanceCeilingAndStepUpDelay) {
-  SwingParams p;
+  SwingSettings p;
   p.step_up_delay = 0.15;
   SwingTrajectory s(Vec3(0, 0, 0.02), Vec3(0.3, 0, 0.15), 0.25, p);
   s.setClearance(0.17);
@@ -254,7 +254,7 @@ TEST(SwingTrajectoryTerrain, ClearanceCeilingAndStepUpDelay) {
   SwingTrajectory down(Vec3(0, 0, 0.15), Vec3(0.3, 0, 0.02), 0.25, p);
   EXPECT_GT(down.position(0.1 * 0.25).x(), 0.0);
   EXPECT_THROW(s.setClearance(std::nan("")), std::invalid_argument);
-  SwingParams bad;
+  SwingSettings bad;
   bad.step_up_delay = 0.4;  // not shorter than lift_fraction
   EXPECT_THROW(SwingTrajectory(Vec3::Zero(), Vec3::Zero(), 0.25, bad), std::invalid_argument);
 }

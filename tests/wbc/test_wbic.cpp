@@ -25,6 +25,8 @@
 namespace quietstep::wbc {
 namespace {
 
+const double kMu = ContactSet{}.friction_coefficient;  // the pyramid the WBIC enforces
+
 using support::contactsOf;
 using support::feasibleForces;
 using support::Level;
@@ -119,7 +121,7 @@ class ForwardDynamics {
 // with unactuated base rows, MuJoCo's forward dynamics giving back result.qdd, the friction pyramid
 // and normal-force bound, zero swing-foot forces, and the relaxation touching only the base rows.
 void expectPhysicallyConsistent(const model::RobotModel& model, ForwardDynamics& dynamics, const RobotState& s,
-                                const ContactSet& contacts, const WbicParams& params, const WbicResult& r) {
+                                const ContactSet& contacts, const WbicSettings& params, const WbicResult& r) {
   ASSERT_EQ(r.status, qp::QpStatus::kSolved);
   ASSERT_TRUE(r.tau.allFinite() && r.qdd.allFinite() && r.forces_world.allFinite());
   Vec18 actuation = Vec18::Zero();
@@ -134,7 +136,7 @@ void expectPhysicallyConsistent(const model::RobotModel& model, ForwardDynamics&
   EXPECT_LT((qacc - r.qdd).norm(), 1e-7 * (1.0 + r.qdd.norm()))
       << "MuJoCo qacc " << qacc.transpose() << "\n qdd " << r.qdd.transpose();
 
-  const double mu = params.friction_coefficient;
+  const double mu = kMu;
   const double tol = 1e-7 * (1.0 + params.max_normal_force);
   for (Leg leg : kAllLegs) {
     const Vec3 f = r.forces_world.segment<3>(footBlock(leg));
@@ -157,7 +159,7 @@ struct RelaxationReference {
   VecX delta_fb, delta_f;
 };
 RelaxationReference closedFormRelaxation(const model::RobotModel& model, const ContactSet& contacts,
-                                         const Vec18& qdd_tasks, const Vec12& f_mpc, const WbicParams& params) {
+                                         const Vec18& qdd_tasks, const Vec12& f_mpc, const WbicSettings& params) {
   const int nc = contacts.count();
   MatX C(6, 6 + 3 * nc);
   VecX f(3 * nc);
@@ -190,11 +192,11 @@ VecX forceRelaxation(const ContactSet& contacts, const WbicResult& r, const Vec1
 }
 
 // True when the forces are inside the pyramid with a margin: no inequality of the QP is active.
-bool strictlyInsidePyramid(const Vec12& forces, const ContactSet& contacts, const WbicParams& p, double margin) {
+bool strictlyInsidePyramid(const Vec12& forces, const ContactSet& contacts, const WbicSettings& p, double margin) {
   for (Leg leg : kAllLegs) {
     if (!contacts.stance[legIndex(leg)]) continue;
     const Vec3 f = forces.segment<3>(footBlock(leg));
-    const double mu = p.friction_coefficient;
+    const double mu = kMu;
     if (f.z() < margin || f.z() > p.max_normal_force - margin) return false;
     if (mu * f.z() - std::abs(f.x()) < margin || mu * f.z() - std::abs(f.y()) < margin) return false;
   }
@@ -323,13 +325,13 @@ TEST_F(WbicTest, ContactJacobianStacksTheStanceFeetInLegOrder) {
 // Torques, forces and the equations of motion.
 
 TEST_F(WbicTest, TorquesAndForcesSatisfyTheFloatingBaseEquationsOfMotion) {
-  const WbicParams params;
+  const WbicSettings params;
   Wbic wbic(params);
   for (int trial = 0; trial < 20; ++trial) {
     const RobotState s = randomState(rng_);
     const ContactSet contacts = randomContacts(rng_);
     model_.update(s);
-    const Vec12 f_mpc = feasibleForces(rng_, contacts, params.friction_coefficient, params.max_normal_force);
+    const Vec12 f_mpc = feasibleForces(rng_, contacts, kMu, params.max_normal_force);
     const WbicResult r = wbic.solve(model_, contacts, controllerTasks(model_, s, contacts), f_mpc);
     SCOPED_TRACE("trial " + std::to_string(trial) + ", " + std::to_string(contacts.count()) + " stance feet");
     expectPhysicallyConsistent(model_, dynamics_, s, contacts, params, r);
@@ -339,7 +341,7 @@ TEST_F(WbicTest, TorquesAndForcesSatisfyTheFloatingBaseEquationsOfMotion) {
 }
 
 TEST_F(WbicTest, RepresentativeTrotAndStandStatesAreConsistent) {
-  const WbicParams params;
+  const WbicSettings params;
   Wbic wbic(params);
   struct Case {
     RobotState state;
@@ -362,7 +364,7 @@ TEST_F(WbicTest, RepresentativeTrotAndStandStatesAreConsistent) {
 }
 
 TEST_F(WbicTest, ForcesOutsideThePyramidAreBroughtBackIntoIt) {
-  WbicParams params;
+  WbicSettings params;
   params.max_normal_force = 150.0;
   Wbic wbic(params);
   const RobotState s = support::standingState();
@@ -376,14 +378,14 @@ TEST_F(WbicTest, ForcesOutsideThePyramidAreBroughtBackIntoIt) {
   const WbicResult r = wbic.solve(model_, contacts, controllerTasks(model_, s, contacts), f_mpc);
   expectPhysicallyConsistent(model_, dynamics_, s, contacts, params, r);
   // Each foot's violated constraint ends up active.
-  EXPECT_NEAR(r.forces_world[footBlock(Leg::FR)], params.friction_coefficient * r.forces_world[footBlock(Leg::FR) + 2],
+  EXPECT_NEAR(r.forces_world[footBlock(Leg::FR)], kMu * r.forces_world[footBlock(Leg::FR) + 2],
               1e-6);
   EXPECT_NEAR(r.forces_world[footBlock(Leg::FL) + 2], params.max_normal_force, 1e-6);
 }
 
 TEST_F(WbicTest, FlightPhaseHasNoForcesAndAFreeFallingBase) {
   // No stance foot: no force variables and no inequalities; δ_fb makes the base obey its own dynamics.
-  const WbicParams params;
+  const WbicSettings params;
   Wbic wbic(params);
   const RobotState s = randomState(rng_);
   model_.update(s);
@@ -398,7 +400,7 @@ TEST_F(WbicTest, FlightPhaseHasNoForcesAndAFreeFallingBase) {
 
 TEST_F(WbicTest, ConsistentMpcForcesNeedNoRelaxation) {
   // When f_mpc already satisfies the base rows for the cascade's q̈, δ = 0 is optimal.
-  const WbicParams params;
+  const WbicSettings params;
   Wbic wbic(params);
   struct Case {
     RobotState state;
@@ -450,7 +452,7 @@ TEST_F(WbicTest, RelaxationIsTheMinimumOfTheEqualityConstrainedQp) {
   };
   int compared = 0;
   for (const Weights& w : {Weights{0.1, 1.0}, Weights{1.0, 0.01}, Weights{5.0, 5.0}}) {
-    WbicParams params;
+    WbicSettings params;
     params.floating_base_weight = w.fb;
     params.reaction_force_weight = w.f;
     Wbic wbic(params);
@@ -459,7 +461,7 @@ TEST_F(WbicTest, RelaxationIsTheMinimumOfTheEqualityConstrainedQp) {
       const ContactSet contacts = randomContacts(rng_);
       model_.update(s);
       const std::vector<WbcTask> tasks = controllerTasks(model_, s, contacts);
-      const Vec12 f_mpc = feasibleForces(rng_, contacts, params.friction_coefficient, params.max_normal_force);
+      const Vec12 f_mpc = feasibleForces(rng_, contacts, kMu, params.max_normal_force);
       const WbicResult r = wbic.solve(model_, contacts, tasks, f_mpc);
       ASSERT_EQ(r.status, qp::QpStatus::kSolved);
       const RelaxationReference ref = closedFormRelaxation(model_, contacts, r.qdd_tasks, f_mpc, params);
@@ -492,7 +494,7 @@ TEST_F(WbicTest, ReactionForceWeightMovesTheRelaxationIntoTheFloatingBase) {
   double previous_f = std::numeric_limits<double>::infinity(), previous_fb = 0.0;
   VecX delta_fb_stiff;
   for (double weight : {0.01, 0.1, 1.0, 10.0, 1e2, 1e6}) {
-    WbicParams params;
+    WbicSettings params;
     params.reaction_force_weight = weight;
     Wbic wbic(params);
     const WbicResult r = wbic.solve(model_, contacts, tasks, f_mpc);
@@ -508,7 +510,7 @@ TEST_F(WbicTest, ReactionForceWeightMovesTheRelaxationIntoTheFloatingBase) {
   }
   // With forces effectively frozen, δ_fb alone satisfies the base rows: A_fb,fb δ_fb = d.
   const RelaxationReference frozen = [&] {
-    WbicParams p;
+    WbicSettings p;
     p.reaction_force_weight = 1e12;
     return closedFormRelaxation(model_, contacts, Wbic(p).solve(model_, contacts, tasks, f_mpc).qdd_tasks, f_mpc, p);
   }();
@@ -517,7 +519,7 @@ TEST_F(WbicTest, ReactionForceWeightMovesTheRelaxationIntoTheFloatingBase) {
 
   // The other way round: a stiff floating base puts the whole correction into the forces, and with four
   // feet (J_c,fbᵀ of rank 6) it can: δ_fb -> 0 and the weight is carried.
-  WbicParams params;
+  WbicSettings params;
   params.floating_base_weight = 1e6;
   Wbic wbic(params);
   const WbicResult r = wbic.solve(model_, contacts, tasks, f_mpc);
@@ -692,7 +694,7 @@ TEST_F(WbicTest, CascadeMatchesALexicographicLeastSquaresReference) {
 // force bound does, as does non-finite data.
 
 TEST_F(WbicTest, ContradictoryForceBoundsAreReportedAsInfeasible) {
-  WbicParams params;
+  WbicSettings params;
   params.max_normal_force = -1.0;  // f_z >= 0 and f_z <= -1
   Wbic wbic(params);
   const RobotState s = support::standingState();
@@ -703,7 +705,7 @@ TEST_F(WbicTest, ContradictoryForceBoundsAreReportedAsInfeasible) {
 }
 
 TEST_F(WbicTest, NonFiniteInputsAreNotReportedAsSolved) {
-  const WbicParams params;
+  const WbicSettings params;
   Wbic wbic(params);
   const ContactSet contacts = contactsOf({Leg::FR, Leg::RL});
   const RobotState good = support::trotState();
@@ -717,7 +719,7 @@ TEST_F(WbicTest, NonFiniteInputsAreNotReportedAsSolved) {
 
   // A NaN in the MPC forces.
   model_.update(good);
-  Vec12 f_mpc = feasibleForces(rng_, contacts, params.friction_coefficient, params.max_normal_force);
+  Vec12 f_mpc = feasibleForces(rng_, contacts, kMu, params.max_normal_force);
   f_mpc[2] = kNaN;
   r = wbic.solve(model_, contacts, controllerTasks(model_, good, contacts), f_mpc);
   EXPECT_NE(r.status, qp::QpStatus::kSolved);
@@ -736,7 +738,7 @@ TEST_F(WbicTest, NonFiniteInputsAreNotReportedAsSolved) {
   EXPECT_NE(r.status, qp::QpStatus::kSolved);
 
   // The solver recovers: the next good tick is solved and consistent.
-  f_mpc = feasibleForces(rng_, contacts, params.friction_coefficient, params.max_normal_force);
+  f_mpc = feasibleForces(rng_, contacts, kMu, params.max_normal_force);
   r = wbic.solve(model_, contacts, controllerTasks(model_, good, contacts), f_mpc);
   expectPhysicallyConsistent(model_, dynamics_, good, contacts, params, r);
 }

@@ -13,7 +13,7 @@ std::string_view toString(Mode mode) {
   return "unknown";
 }
 
-BehaviorFsm::BehaviorFsm(BehaviorConfig config) : config_(config) {}
+BehaviorFsm::BehaviorFsm(BehaviorSettings config) : config_(config) {}
 
 void BehaviorFsm::enter(Mode mode, double t) {
   mode_ = mode;
@@ -43,6 +43,11 @@ bool BehaviorFsm::update(double t, const BehaviorInputs& in) {
       break;
   }
   return mode_ != before;
+}
+
+
+void describe(SettingsVisitor& v, BehaviorSettings& s) {
+  v.field("min_stand_time", s.min_stand_time, {0.0, 10.0}, "s standing before walking may start");
 }
 
 }  // namespace quietstep::behavior

@@ -4,6 +4,8 @@
 // Damping is terminal: the robot lies down under joint damping until restarted.
 #include <string_view>
 
+#include "quietstep/common/settings.h"
+
 namespace quietstep::behavior {
 
 enum class Mode { kPassive, kStandUp, kStand, kWalk, kDamping };
@@ -18,13 +20,14 @@ struct BehaviorInputs {
   bool fault = false;            // the safety monitor tripped, or an e-stop
 };
 
-struct BehaviorConfig {
+struct BehaviorSettings {
   double min_stand_time = 0.5;  // s in stand before walking may start (settle)
 };
+void describe(SettingsVisitor& v, BehaviorSettings& s);
 
 class BehaviorFsm {
  public:
-  explicit BehaviorFsm(BehaviorConfig config = {});
+  explicit BehaviorFsm(BehaviorSettings config = {});
   // Evaluates the transitions at time t; returns true if the mode changed.
   bool update(double t, const BehaviorInputs& in);
   Mode mode() const { return mode_; }
@@ -32,7 +35,7 @@ class BehaviorFsm {
 
  private:
   void enter(Mode mode, double t);
-  BehaviorConfig config_;
+  BehaviorSettings config_;
   Mode mode_ = Mode::kPassive;
   double mode_start_ = 0.0;
 };

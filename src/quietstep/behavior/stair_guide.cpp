@@ -20,7 +20,7 @@ std::string_view toString(StairPhase phase) {
   return "unknown";
 }
 
-void validate(const StairGuideConfig& c) {
+void validate(const StairGuideSettings& c) {
   auto positive = [](double v, const char* name) {
     if (!(v > 0.0 && std::isfinite(v))) throw std::invalid_argument(std::string("stairs.") + name + " must be > 0");
   };
@@ -38,7 +38,7 @@ void validate(const StairGuideConfig& c) {
   positive(c.align_max_rate, "align_max_rate");
 }
 
-StairGuide::StairGuide(StairGuideConfig config) : config_(config) { validate(config_); }
+StairGuide::StairGuide(StairGuideSettings config) : config_(config) { validate(config_); }
 
 namespace {
 
@@ -185,6 +185,21 @@ void StairGuide::latchFloor(const StairObservation& obs) {
   for (double h : obs.ground_height) sum += h;
   floor_ = sum / kNumLegs;
   floor_known_ = true;
+}
+
+
+void describe(SettingsVisitor& v, StairGuideSettings& s) {
+  v.field("approach_distance", s.approach_distance, {0.2, 3.0}, "m from the front feet: slow down when a step is this close");
+  v.field("approach_speed", s.approach_speed, {0.05, 1.0}, "m/s while approaching the first step");
+  v.field("step_on_distance", s.step_on_distance, {0.05, 1.0}, "m from the front feet: stop, then step on");
+  v.field("climb_speed", s.climb_speed, {0.05, 1.0}, "m/s on the stairs");
+  v.field("descend_speed", s.descend_speed, {0.05, 1.0}, "m/s down the ramp");
+  v.field("min_rise", s.min_rise, {0.01, 0.2}, "m above the floor that counts as a step");
+  v.field("min_drop", s.min_drop, {0.01, 0.2}, "m below the landing that counts as a descent");
+  v.field("top_stop_distance", s.top_stop_distance, {0.05, 2.0}, "m, stop on the landing when a descent is this close");
+  v.field("level_tolerance", s.level_tolerance, {0.005, 0.1}, "m, four feet within this stand on one level");
+  v.field("align_gain", s.align_gain, {0.0, 5.0}, "1/s, yaw rate per rad of angle to the edge ahead");
+  v.field("align_max_rate", s.align_max_rate, {0.01, 1.0}, "rad/s");
 }
 
 }  // namespace quietstep::behavior

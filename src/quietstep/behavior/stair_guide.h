@@ -20,13 +20,14 @@
 #include <vector>
 
 #include "quietstep/common/legs.h"
+#include "quietstep/common/settings.h"
 
 namespace quietstep::behavior {
 
 enum class StairPhase { kWalking, kApproach, kStepOn, kPauseAtStep, kClimb, kPauseAtTop, kDescend };
 std::string_view toString(StairPhase phase);
 
-struct StairGuideConfig {
+struct StairGuideSettings {
   double approach_distance = 1.0;   // m from the front feet: slow down when a step is this close
   double approach_speed = 0.35;     // m/s, while approaching the first step
   double step_on_distance = 0.45;   // m from the front feet: stop, then step on with the stair gait
@@ -40,7 +41,8 @@ struct StairGuideConfig {
   double align_max_rate = 0.15;     // rad/s
 };
 // Throws std::invalid_argument naming the first bad field.
-void validate(const StairGuideConfig& config);
+void validate(const StairGuideSettings& config);
+void describe(SettingsVisitor& v, StairGuideSettings& s);
 
 // What the controller sees this tick.
 struct StairObservation {
@@ -68,7 +70,7 @@ struct StairDecision {
 
 class StairGuide {
  public:
-  explicit StairGuide(StairGuideConfig config = {});
+  explicit StairGuide(StairGuideSettings config = {});
   StairDecision update(const StairObservation& obs);
   StairPhase phase() const { return phase_; }
   // Ground level the robot walks on between stairs (the feet's mean ground while walking on one level).
@@ -81,7 +83,7 @@ class StairGuide {
   std::optional<double> distanceToRise(const StairObservation& obs, double front) const;
   std::optional<double> distanceToDrop(const StairObservation& obs, double front) const;
   std::optional<double> alignRate(const StairObservation& obs) const;
-  StairGuideConfig config_;
+  StairGuideSettings config_;
   StairPhase phase_ = StairPhase::kWalking;
   double floor_ = 0.0;
   bool floor_known_ = false;

@@ -25,4 +25,13 @@ const planning::VelocityCommand& VelocityCommandFilter::update(const planning::V
   return current_;
 }
 
+
+void describe(SettingsVisitor& v, VelocityLimits& s) {
+  v.field("max_vx", s.max_vx, {0.0, 4.0}, "m/s, |forward|");
+  v.field("max_vy", s.max_vy, {0.0, 2.0}, "m/s, |lateral|");
+  v.field("max_yaw_rate", s.max_yaw_rate, {0.0, 6.0}, "rad/s");
+  v.field("max_accel", s.max_accel, {0.05, 10.0}, "m/s^2 on vx and vy (the handler feels it)");
+  v.field("max_yaw_accel", s.max_yaw_accel, {0.05, 20.0}, "rad/s^2");
+}
+
 }  // namespace quietstep::behavior

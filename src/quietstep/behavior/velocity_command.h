@@ -2,6 +2,7 @@
 // Rate-limited velocity command: the operator's target is approached at bounded
 // acceleration, so a step in the command never becomes a jerk at the harness.
 #include "quietstep/planning/body_reference.h"
+#include "quietstep/common/settings.h"
 
 namespace quietstep::behavior {
 
@@ -12,6 +13,7 @@ struct VelocityLimits {
   double max_accel = 0.5;       // m/s^2 on vx and vy (gentle: the handler feels it)
   double max_yaw_accel = 3.0;   // rad/s^2
 };
+void describe(SettingsVisitor& v, VelocityLimits& s);
 
 class VelocityCommandFilter {
  public:

@@ -1,6 +1,7 @@
 add_library(qs_common
   so3.cpp
   config_reader.cpp
+  settings.cpp
   paths.cpp
   robot_io.cpp
   realtime_loop.cpp

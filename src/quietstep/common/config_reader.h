@@ -8,14 +8,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
 
 namespace quietstep {
-
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 class ConfigReader {
  public:

@@ -38,7 +38,7 @@ JointLimits sdkJointLimits() {
   return limits;
 }
 
-CommandGuard::CommandGuard(const SafetyConfig& config, const Vec12& torque_limits)
+CommandGuard::CommandGuard(const SafetySettings& config, const Vec12& torque_limits)
     : config_(config), limits_(sdkJointLimits()), torque_limits_(torque_limits) {
   if (!(torque_limits.allFinite() && (torque_limits.array() > 0.0).all()))
     throw std::invalid_argument("CommandGuard: torque limits must be finite and > 0");

@@ -27,7 +27,7 @@
 
 #include "quietstep/common/legs.h"
 #include "quietstep/common/robot_io.h"
-#include "quietstep/control/controller_config.h"
+#include "quietstep/control/safety_settings.h"
 #include "quietstep/control/safety_monitor.h"
 
 namespace quietstep::control {
@@ -44,7 +44,7 @@ inline constexpr int kPowerTripCount = 5;
 class CommandGuard {
  public:
   // `torque_limits`: the motors' limits (N m, Unitree order), e.g. RobotModel::torqueLimits().
-  CommandGuard(const SafetyConfig& config, const Vec12& torque_limits);
+  CommandGuard(const SafetySettings& config, const Vec12& torque_limits);
 
   // Power protection over one sample the sensor check accepted.
   void checkPower(const SensorData& sample, SafetyMonitor& safety);
@@ -73,7 +73,7 @@ class CommandGuard {
   std::string startProblem(const SensorData& sample) const;
   bool commandIsValid(const LowCommand& command, SafetyMonitor& safety) const;
 
-  SafetyConfig config_;
+  SafetySettings config_;
   JointLimits limits_;
   Vec12 torque_limits_;
   double power_ = 0.0;

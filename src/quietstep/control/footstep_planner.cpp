@@ -24,8 +24,8 @@ constexpr double kSameLevel = 0.03;  // m, the elevation map's edge height
 constexpr double kHaltReturnProgress = 0.25;
 }  // namespace
 
-FootstepPlanner::FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing,
-                                 planning::FootholdPlanner footholds, ContactDetection detection, double foot_radius)
+FootstepPlanner::FootstepPlanner(gait::GaitSchedule gait, planning::SwingSettings swing,
+                                 planning::FootholdPlanner footholds, ContactDetectionSettings detection, double foot_radius)
     : gait_(std::move(gait)),
       swing_params_(swing),
       footholds_(std::move(footholds)),
@@ -242,6 +242,13 @@ void FootstepPlanner::predictHalting(double tg, int horizon, double dt, gait::Co
       feet[k][l] = down ? stance_foot_world_[l] : targets_[l].touchdown_world;
     }
   }
+}
+
+
+void describe(SettingsVisitor& v, ContactDetectionSettings& s) {
+  v.field("enabled", s.enabled, "a swing foot meeting the ground late in its swing becomes a stance foot at once");
+  v.field("force_threshold", s.force_threshold, {1.0, 200.0}, "N of measured foot force");
+  v.field("min_swing_progress", s.min_swing_progress, {0.0, 1.0}, "share of the swing after which a contact counts");
 }
 
 }  // namespace quietstep::control

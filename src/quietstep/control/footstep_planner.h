@@ -52,16 +52,17 @@ struct BodyMotion {
 // Early touchdown: a swing foot that meets the ground late in its swing becomes a
 // stance foot at once (instead of being pushed into the ground until the scheduled
 // touchdown, which kicks the body).
-struct ContactDetection {
+struct ContactDetectionSettings {
   bool enabled = true;
   double force_threshold = 20.0;    // N of measured foot force
   double min_swing_progress = 0.5;  // only in the second half of the swing
 };
+void describe(SettingsVisitor& v, ContactDetectionSettings& s);
 
 class FootstepPlanner {
  public:
-  FootstepPlanner(gait::GaitSchedule gait, planning::SwingParams swing, planning::FootholdPlanner footholds,
-                  ContactDetection detection = {}, double foot_radius = 0.02);
+  FootstepPlanner(gait::GaitSchedule gait, planning::SwingSettings swing, planning::FootholdPlanner footholds,
+                  ContactDetectionSettings detection = {}, double foot_radius = 0.02);
 
   // Starts the gait clock at `t` with the feet where they are (all treated as in stance).
   void reset(double t, const std::array<Vec3, kNumLegs>& feet_world);
@@ -107,9 +108,9 @@ class FootstepPlanner {
   double groundUnder(const Vec3& foot_world, double planned) const;
 
   gait::GaitSchedule gait_;
-  planning::SwingParams swing_params_;
+  planning::SwingSettings swing_params_;
   planning::FootholdPlanner footholds_;
-  ContactDetection detection_;
+  ContactDetectionSettings detection_;
   double foot_radius_;
   std::array<bool, kNumLegs> early_contact_{};
   double gait_start_ = 0.0;

@@ -26,30 +26,14 @@ constexpr double kTerrainTimeConstant = 0.25;   // s, low-pass of the body's ter
 constexpr double kMaxTerrainPitch = 0.35;       // rad
 constexpr double kTerrainPitchShare = 0.6;      // of the slope under the feet: keeps the rear hips higher
 
-gait::GaitSchedule walkingGait(const GaitConfig& g) {
-  if (g.type == "walk") return gait::GaitSchedule::walk(g.swing_time);
-  if (g.type == "stand") return gait::GaitSchedule::stand();
-  return gait::GaitSchedule::trot(g.swing_time, g.stance_time);
-}
-
-planning::FootholdPlanner makeFootholdPlanner(const model::RobotModel& model, const FootholdConfig& config) {
+// The nominal footholds: under the hips, outside the thighs (the model's leg geometry).
+planning::FootholdPlanner makeFootholdPlanner(const model::RobotModel& model, const planning::FootholdSettings& settings) {
   std::array<Vec3, kNumLegs> nominal;
   for (Leg leg : kAllLegs) {
     const model::LegGeometry& g = model.legGeometry(leg);
-    nominal[legIndex(leg)] =
-        Vec3(g.hip_body.x(), g.hip_body.y() + g.thigh_offset_y + leftSign(leg) * config.lateral_offset, 0.0);
+    nominal[legIndex(leg)] = Vec3(g.hip_body.x(), g.hip_body.y() + g.thigh_offset_y, 0.0);
   }
-  planning::FootholdParams params;
-  params.capture_gain_scale = config.capture_gain_scale;
-  params.max_offset = config.max_offset;
-  return planning::FootholdPlanner(nominal, params);
-}
-
-Vec12 standPose(const StandUpConfig& c) {
-  Vec12 q;
-  for (Leg leg : kAllLegs)
-    for (JointRole role : kAllJointRoles) q[jointIndex(leg, role)] = c.stand_pose[static_cast<int>(role)];
-  return q;
+  return planning::FootholdPlanner(nominal, settings);
 }
 
 double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
@@ -65,15 +49,6 @@ double firstSwingPhase(const gait::GaitSchedule& gait, Leg leg) {
   return p - std::floor(p);
 }
 
-wbc::WbicParams wbicParams(const WbicConfig& c) {
-  wbc::WbicParams p;
-  p.floating_base_weight = c.floating_base_weight;
-  p.reaction_force_weight = c.reaction_force_weight;
-  p.friction_coefficient = c.friction_coefficient;
-  p.max_normal_force = c.max_normal_force;
-  return p;
-}
-
 }  // namespace
 
 LocomotionController::LocomotionController(ControllerConfig config, std::shared_ptr<model::RobotModel> model,
@@ -83,31 +58,24 @@ LocomotionController::LocomotionController(ControllerConfig config, std::shared_
       model_(std::move(model)),
       estimator_(std::move(estimator)),
       mpc_runner_(std::move(mpc)),
-      fsm_(behavior::BehaviorConfig{config_.min_stand_time}),
+      fsm_(config_.behavior),
       command_filter_(config_.command_limits),
       safety_(config_.safety),
       stand_up_(config_.stand_up),
       sensor_check_(config_.sensor_check, model_->jointLowerLimits(), model_->jointUpperLimits()),
       guard_(config_.safety, model_->torqueLimits()),
-      wbic_(wbicParams(config_.wbic)) {
+      wbic_(config_.wbic) {
   validate(config_);
   if (!mpc_runner_) throw std::invalid_argument("LocomotionController: no MPC runner");
 
   mass_ = model_->totalMass();
-  model_->compositeAtPose(standPose(config_.stand_up), com_offset_body_, inertia_body_);
-  planning::SwingParams swing{config_.swing.apex_height, config_.swing.lift_fraction, config_.swing.step_up_delay};
-  const ContactDetection detection{config_.contact_detection.enabled, config_.contact_detection.force_threshold,
-                                   config_.contact_detection.min_swing_progress};
-  footsteps_ = std::make_unique<FootstepPlanner>(gait::GaitSchedule::stand(), swing,
-                                                 makeFootholdPlanner(*model_, config_.foothold), detection,
-                                                 model_->legGeometry(Leg::FR).foot_radius);
+  model_->compositeAtPose(stand_up_.standPose(), com_offset_body_, inertia_body_);
+  footsteps_ = std::make_unique<FootstepPlanner>(gait::GaitSchedule::stand(), config_.swing,
+                                                 makeFootholdPlanner(*model_, config_.foothold),
+                                                 config_.contact_detection, model_->legGeometry(Leg::FR).foot_radius);
   last_command_ = LowCommand::damping(config_.safety.damping_kd);
   if (config_.terrain.perception) {
-    perception::FootholdSearchConfig search;
-    search.search_radius = config_.terrain.search_radius;
-    perception::ElevationMapConfig map;
-    map.min_edge_distance = config_.terrain.min_edge_distance;
-    map_terrain_ = std::make_unique<MapTerrain>(map, search);
+    map_terrain_ = std::make_unique<MapTerrain>(config_.terrain.map, config_.terrain.foothold_search);
     terrain_ = map_terrain_.get();
     footsteps_->setTerrain(terrain_);
   }
@@ -235,7 +203,7 @@ void LocomotionController::onModeEntered(double t, const RobotState& state) {
     case behavior::Mode::kWalk: {
       // The stair phases start from a pause (stand), so the gait changes only here.
       const bool stairs = stair_decision_.stair_gait;
-      const gait::GaitSchedule gait = walkingGait(stairs ? config_.terrain.stair_gait : config_.gait);
+      const gait::GaitSchedule gait = gait::makeGait(stairs ? config_.terrain.stair_gait : config_.gait);
       footsteps_->setGait(gait, t, feetWorld(), stairs ? firstSwingPhase(gait, foremostFrontLeg(state)) : 0.0);
       break;
     }
@@ -341,7 +309,7 @@ void LocomotionController::updateMpc(double t, const RobotState& state, const Bo
   in.foot_radius = model_->legGeometry(Leg::FR).foot_radius;
   in.params.mass = mass_;
   in.params.inertia_body = inertia_body_;
-  in.params.friction_coefficient = config_.mpc.friction_coefficient;
+  in.params.friction_coefficient = config_.friction_coefficient;
   in.params.max_normal_force = config_.mpc.max_normal_force;
   in.params.min_normal_force = stair_decision_.stair_gains ? config_.terrain.stair_min_normal_force : 0.0;
   const mpc::MpcProblem problem = buildMpcProblem(in, *footsteps_, body);
@@ -387,23 +355,24 @@ LowCommand LocomotionController::wholeBodyCommand(const RobotState& state, const
   const planning::VelocityCommand& c = command_filter_.current();
   wbc::ContactSet contacts;
   contacts.stance = footsteps_->stance();
+  contacts.friction_coefficient = config_.friction_coefficient;
 
   std::vector<wbc::WbcTask> tasks;
   wbc::OrientationTarget ori;
   ori.rotation = so3::rotationZ(desired_yaw_) * so3::rotationY(desired_pitch_);
   ori.omega_world = Vec3(0.0, 0.0, c.yaw_rate);
-  tasks.push_back(wbc::bodyOrientationTask(state, ori, {config_.wbic.kp_orientation, config_.wbic.kd_orientation}));
+  tasks.push_back(wbc::bodyOrientationTask(state, ori, config_.wbic.orientation));
   wbc::LinearTarget pos;
   pos.position_world = desired_position_world_;
   pos.velocity_world = so3::rotationZ(desired_yaw_) * Vec3(c.vx, c.vy, 0.0);
-  tasks.push_back(wbc::bodyPositionTask(state, pos, {config_.wbic.kp_body, config_.wbic.kd_body}));
+  tasks.push_back(wbc::bodyPositionTask(state, pos, config_.wbic.body));
   for (Leg leg : kAllLegs) {
     const LegTarget& target = footsteps_->target(leg);
     info_.foot_target_world[legIndex(leg)] = target.position_world;
     info_.foot_touchdown_world[legIndex(leg)] = target.touchdown_world;
     if (target.stance) continue;
     wbc::LinearTarget foot{target.position_world, target.velocity_world, target.acceleration_world};
-    tasks.push_back(wbc::footPositionTask(*model_, leg, foot, {config_.wbic.kp_foot, config_.wbic.kd_foot}));
+    tasks.push_back(wbc::footPositionTask(*model_, leg, foot, config_.wbic.foot));
   }
 
   const wbc::WbicResult result = wbic_.solve(*model_, contacts, tasks, forces_mpc);

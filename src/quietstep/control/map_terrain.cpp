@@ -5,7 +5,7 @@
 
 namespace quietstep::control {
 
-MapTerrain::MapTerrain(perception::ElevationMapConfig map, perception::FootholdSearchConfig search)
+MapTerrain::MapTerrain(perception::ElevationMapSettings map, perception::FootholdSearchSettings search)
     : map_(map), search_(search) {
   perception::validate(search_);
 }

@@ -14,7 +14,7 @@ namespace quietstep::control {
 
 class MapTerrain final : public FootholdTerrain {
  public:
-  MapTerrain(perception::ElevationMapConfig map, perception::FootholdSearchConfig search);
+  MapTerrain(perception::ElevationMapSettings map, perception::FootholdSearchSettings search);
 
   // Fuses one depth frame taken with the trunk at `trunk_world` (the estimate) and the camera at
   // `mount` on the trunk; the map follows the robot and grows its variances with the distance travelled.
@@ -39,7 +39,7 @@ class MapTerrain final : public FootholdTerrain {
 
  private:
   perception::ElevationMap map_;
-  perception::FootholdSearchConfig search_;
+  perception::FootholdSearchSettings search_;
   std::optional<Vec3> last_position_;
   Vec3 travel_ = Vec3::Zero();  // unit, or zero when standing
   int frames_ = 0;

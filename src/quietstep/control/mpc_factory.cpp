@@ -10,26 +10,6 @@ namespace quietstep::control {
 
 namespace {
 
-mpc::ConvexMpcWeights convexWeights(const ControllerConfig& config) {
-  mpc::ConvexMpcWeights w;
-  w.state = config.mpc.weights;
-  w.force = config.mpc.force_weight;
-  return w;
-}
-
-mpc::NmpcSettings nmpcSettings(const ControllerConfig& config) {
-  mpc::NmpcSettings s;
-  const NmpcConfig& n = config.nmpc;
-  s.weights.position = n.position;
-  s.weights.velocity = n.velocity;
-  s.weights.angular_velocity = n.angular_velocity;
-  s.weights.orientation = n.orientation;
-  s.weights.force = n.force;
-  s.sqp_iterations = n.sqp_iterations;
-  s.exact_exponential = n.exact_exponential;
-  return s;
-}
-
 std::string canonical(const std::string& name) { return name == "cmpc" ? "cmpc-fixed" : name; }
 
 }  // namespace
@@ -38,9 +18,9 @@ std::vector<std::string> mpcSolverNames() { return {"cmpc-fixed", "cmpc-fast", "
 
 std::unique_ptr<mpc::MpcSolver> makeMpcSolver(const std::string& name, const ControllerConfig& config) {
   const std::string n = canonical(name);
-  if (n == "cmpc-fixed") return std::make_unique<mpc::ConvexMpc>(convexWeights(config));
-  if (n == "cmpc-fast") return std::make_unique<mpc::ConvexMpcSparse>(convexWeights(config));
-  if (n == "nmpc") return std::make_unique<mpc::Nmpc>(nmpcSettings(config));
+  if (n == "cmpc-fixed") return std::make_unique<mpc::ConvexMpc>(config.cmpc);
+  if (n == "cmpc-fast") return std::make_unique<mpc::ConvexMpcSparse>(config.cmpc);
+  if (n == "nmpc") return std::make_unique<mpc::Nmpc>(config.nmpc);
   std::string known;
   for (const auto& k : mpcSolverNames()) known += (known.empty() ? "" : ", ") + k;
   throw std::invalid_argument("unknown controller '" + name + "' (known: " + known + ")");

@@ -26,7 +26,7 @@ std::string_view toString(SafetyFault fault) {
   return "unknown";
 }
 
-SafetyMonitor::SafetyMonitor(SafetyConfig config) : config_(config) {}
+SafetyMonitor::SafetyMonitor(SafetySettings config) : config_(config) {}
 
 SafetyFault SafetyMonitor::trip(SafetyFault fault, std::string detail) {
   if (fault_ == SafetyFault::kNone) {
@@ -76,6 +76,24 @@ SafetyFault SafetyMonitor::reportRejectedSamples(int consecutive, const std::str
     return trip(SafetyFault::kSensorFault,
                 std::to_string(consecutive) + " consecutive sensor samples rejected; last: " + last_detail);
   return fault_;
+}
+
+
+void describe(SettingsVisitor& v, SafetySettings& s) {
+  v.field("max_roll", s.max_roll, {0.1, 1.5}, "rad");
+  v.field("max_pitch", s.max_pitch, {0.1, 1.5}, "rad");
+  v.field("min_height", s.min_height, {0.0, 0.3}, "m, trunk origin above the lowest foot");
+  v.field("max_wbc_failures", s.max_wbc_failures, {0, 100}, "ticks holding the last command before damping");
+  v.field("damping_kd", s.damping_kd, {0.1, 20.0}, "N m s/rad, joint damping of the safe mode");
+  v.field("max_rejected_samples", s.max_rejected_samples, {0, 500}, "consecutive rejected sensor samples before damping");
+  v.field("power_limit", s.power_limit, {10.0, 2000.0}, "W, sum |tau qd| (trips after 6 net samples over it)");
+  v.field("comm_timeout", s.comm_timeout, {0.002, 1.0}, "s without a valid robot state (hardware) before damping");
+  v.field("max_foot_height_spread", s.max_foot_height_spread, {0.02, 1.0}, "m between the highest and lowest stance foot");
+  v.field("start_samples", s.start_samples, {1, 5000}, "sane samples in a row before the stand-up may start");
+  v.field("start_max_tilt", s.start_max_tilt, {0.02, 1.5}, "rad from level (upright or on its belly)");
+  v.field("start_joint_margin", s.start_joint_margin, {0.0, 0.5}, "rad beyond the SDK joint limits");
+  v.field("start_max_gyro", s.start_max_gyro, {0.01, 10.0}, "rad/s, the trunk must be still");
+  v.field("start_accel_tolerance", s.start_accel_tolerance, {0.1, 9.0}, "m/s^2 between |IMU specific force| and g");
 }
 
 }  // namespace quietstep::control

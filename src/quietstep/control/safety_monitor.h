@@ -5,7 +5,7 @@
 #include <string_view>
 
 #include "quietstep/common/types.h"
-#include "quietstep/control/controller_config.h"
+#include "quietstep/control/safety_settings.h"
 
 namespace quietstep::control {
 
@@ -17,7 +17,7 @@ std::string_view toString(SafetyFault fault);
 
 class SafetyMonitor {
  public:
-  explicit SafetyMonitor(SafetyConfig config);
+  explicit SafetyMonitor(SafetySettings config);
   // Checks the state; `height` is the trunk origin above the lowest foot contact
   // point, `check_posture` false while lying down or standing up.
   SafetyFault checkState(const RobotState& state, double height, bool check_posture);
@@ -36,7 +36,7 @@ class SafetyMonitor {
   const std::string& detail() const { return detail_; }
 
  private:
-  SafetyConfig config_;
+  SafetySettings config_;
   SafetyFault fault_ = SafetyFault::kNone;
   std::string detail_;
   int wbc_failures_ = 0;

@@ -6,7 +6,7 @@
 
 namespace quietstep::control {
 
-StandUp::StandUp(StandUpConfig config) : config_(config) {
+StandUp::StandUp(StandUpSettings config) : config_(config) {
   for (Leg leg : kAllLegs)
     for (JointRole role : kAllJointRoles) q_goal_[jointIndex(leg, role)] = config_.stand_pose[static_cast<int>(role)];
 }
@@ -30,6 +30,14 @@ LowCommand StandUp::command(double t) const {
     j.kd = config_.kd;
   }
   return cmd;
+}
+
+
+void describe(SettingsVisitor& v, StandUpSettings& s) {
+  v.field("duration", s.duration, {0.2, 10.0}, "s");
+  v.field("kp", s.kp, {1.0, 500.0}, "N m/rad, joint stiffness while standing up");
+  v.field("kd", s.kd, {0.0, 50.0}, "N m s/rad");
+  v.field("stand_pose", s.stand_pose, {-3.0, 3.0}, "rad, hip, thigh, calf at the end");
 }
 
 }  // namespace quietstep::control

@@ -2,19 +2,29 @@
 // Stand-up: joint-space interpolation (quintic smoothstep) from the lying pose to
 // the stand pose under stiff joint PD, before the whole-body controller takes over.
 #include "quietstep/common/robot_io.h"
-#include "quietstep/control/controller_config.h"
+#include "quietstep/common/settings.h"
 
 namespace quietstep::control {
 
+struct StandUpSettings {
+  double duration = 1.5;  // s
+  double kp = 60.0;
+  double kd = 3.0;
+  Vec3 stand_pose = Vec3(0.0, 0.8, -1.6);  // hip, thigh, calf (rad) at the end of stand-up
+};
+void describe(SettingsVisitor& v, StandUpSettings& s);
+
 class StandUp {
  public:
-  explicit StandUp(StandUpConfig config);
+  explicit StandUp(StandUpSettings config);
   void start(const Vec12& q_now, double t);
   LowCommand command(double t) const;
   bool done(double t) const { return t - t_start_ >= config_.duration; }
+  // The joint angles at the end of the stand-up (the stand pose on every leg).
+  const Vec12& standPose() const { return q_goal_; }
 
  private:
-  StandUpConfig config_;
+  StandUpSettings config_;
   Vec12 q_start_ = Vec12::Zero(), q_goal_ = Vec12::Zero();
   double t_start_ = 0.0;
 };

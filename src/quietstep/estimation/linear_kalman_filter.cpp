@@ -26,6 +26,7 @@ constexpr int footState(int leg) { return 6 + 3 * leg; }
 struct LegMeasurement {
   Vec3 foot_minus_base_world = Vec3::Zero();
   Vec3 base_velocity_world = Vec3::Zero();  // if the foot is still
+  double foot_radius = 0.0;                 // m, of the foot sphere (the robot model's)
 };
 
 void requireFinite(double value, const char* field, std::ostringstream& problems) {
@@ -58,7 +59,7 @@ bool usable(const SensorData& s, const ContactExpectation& contacts) {
 // ---------------------------------------------------------------------------------------
 // Configuration and contact trust.
 
-void KalmanFilterConfig::validate() const {
+void KalmanFilterSettings::validate() const {
   std::ostringstream problems;
   requirePositive(imu_process_noise_position, "imu_process_noise_position", problems);
   requirePositive(imu_process_noise_velocity, "imu_process_noise_velocity", problems);
@@ -66,7 +67,6 @@ void KalmanFilterConfig::validate() const {
   requirePositive(foot_sensor_noise_position, "foot_sensor_noise_position", problems);
   requirePositive(foot_sensor_noise_velocity, "foot_sensor_noise_velocity", problems);
   requirePositive(foot_height_sensor_noise, "foot_height_sensor_noise", problems);
-  requireInRange(foot_radius, 0.0, 0.5, false, "foot_radius", problems);
   requirePositive(contact_force_threshold, "contact_force_threshold", problems);
   requireInRange(stance_ramp_fraction, 0.0, 0.5, true, "stance_ramp_fraction", problems);
   requireInRange(measured_contact_trust, 0.0, 1.0, false, "measured_contact_trust", problems);
@@ -76,7 +76,7 @@ void KalmanFilterConfig::validate() const {
   requirePositive(initial_variance, "initial_variance", problems);
   requirePositive(max_horizontal_variance, "max_horizontal_variance", problems);
   requirePositive(max_dt, "max_dt", problems);
-  if (problems.tellp() != 0) throw std::invalid_argument("KalmanFilterConfig: " + problems.str());
+  if (problems.tellp() != 0) throw std::invalid_argument("KalmanFilterSettings: " + problems.str());
 }
 
 double stanceRamp(double stance_progress, double ramp_fraction) {
@@ -89,7 +89,7 @@ double contactForceFactor(double foot_force, double threshold) {
 }
 
 double contactTrust(bool scheduled_stance, double stance_progress, double foot_force,
-                    const KalmanFilterConfig& config) {
+                    const KalmanFilterSettings& config) {
   const double ramp = scheduled_stance ? stanceRamp(stance_progress, config.stance_ramp_fraction) : 0.0;
   const double schedule = ramp + (1.0 - ramp) * config.measured_contact_trust;
   return contactForceFactor(foot_force, config.contact_force_threshold) * schedule;
@@ -109,7 +109,7 @@ namespace {
 
 // Leg measurements relative to the IMU point (the filter's base point, see the header).
 std::array<LegMeasurement, kNumLegs> measureLegs(const SensorData& s, const std::array<model::LegGeometry, kNumLegs>& legs,
-                                                 const Vec3& imu_body, const KalmanFilterConfig& c) {
+                                                 const Vec3& imu_body, const KalmanFilterSettings& c) {
   const Mat3 R = s.imu_orientation.normalized().toRotationMatrix();
   std::array<LegMeasurement, kNumLegs> out;
   for (Leg leg : kAllLegs) {
@@ -119,12 +119,13 @@ std::array<LegMeasurement, kNumLegs> measureLegs(const SensorData& s, const std:
     const Vec3 foot_rel_imu_body = fk.position_body - imu_body;
     const Vec3 foot_velocity_rel_body = s.imu_gyro_body.cross(foot_rel_imu_body) + fk.jacobian_body * qd_leg;
     out[l].foot_minus_base_world = R * foot_rel_imu_body;
+    out[l].foot_radius = legs[l].foot_radius;
     // A still foot: 0 = v_base + R (w x r + J qd) ...
     out[l].base_velocity_world = -(R * foot_velocity_rel_body);
     if (c.rolling_feet) {
       // ... or, rolling, a still contact point and the centre moving at w_foot x (radius z).
       const Vec3 omega_foot_world = R * (s.imu_gyro_body + model::calfAngularVelocityBody(q_leg, qd_leg));
-      out[l].base_velocity_world += omega_foot_world.cross(Vec3(0.0, 0.0, c.foot_radius));
+      out[l].base_velocity_world += omega_foot_world.cross(Vec3(0.0, 0.0, legs[l].foot_radius));
     }
   }
   return out;
@@ -132,7 +133,7 @@ std::array<LegMeasurement, kNumLegs> measureLegs(const SensorData& s, const std:
 
 // p += v dt + 1/2 a dt^2, v += a dt; P = A P A^T + Q with A = [I dt I; 0 I] on (p, v).
 void predict(Vec18& x, Mat18& P, const Vec3& accel_world, double dt, const std::array<double, kNumLegs>& noise_factor,
-             const KalmanFilterConfig& c) {
+             const KalmanFilterSettings& c) {
   x.segment<3>(kPosition) += dt * x.segment<3>(kVelocity) + 0.5 * dt * dt * accel_world;
   x.segment<3>(kVelocity) += dt * accel_world;
   // A P A^T without forming A: add dt * (velocity rows) to the position rows, then the same for columns.
@@ -168,7 +169,7 @@ void applyH(const Matrix& M, const std::array<int, kNumLegs>& feet, int n_feet, 
 // The measurement update. Returns false if the innovation covariance is not positive definite.
 bool correct(Vec18& x, Mat18& P, const std::array<LegMeasurement, kNumLegs>& legs,
              const std::array<double, kNumLegs>& ground_height, const std::array<bool, kNumLegs>& used, const std::array<double, kNumLegs>& noise_factor,
-             const KalmanFilterConfig& c) {
+             const KalmanFilterSettings& c) {
   std::array<int, kNumLegs> feet{};
   int n_feet = 0;
   for (int l = 0; l < kNumLegs; ++l)
@@ -182,7 +183,7 @@ bool correct(Vec18& x, Mat18& P, const std::array<LegMeasurement, kNumLegs>& leg
     const Vec3 foot_world = x.segment<3>(footState(l));
     innovation.segment<3>(row) = legs[l].foot_minus_base_world - (foot_world - x.segment<3>(kPosition));
     innovation.segment<3>(row + 3) = legs[l].base_velocity_world - x.segment<3>(kVelocity);
-    innovation[row + 6] = ground_height[l] + c.foot_radius - foot_world.z();
+    innovation[row + 6] = ground_height[l] + legs[l].foot_radius - foot_world.z();
     r_diag.segment<3>(row).setConstant(c.foot_sensor_noise_position);
     r_diag.segment<3>(row + 3).setConstant(c.foot_sensor_noise_velocity * noise_factor[l]);
     r_diag[row + 6] = c.foot_height_sensor_noise * noise_factor[l];
@@ -204,7 +205,7 @@ bool correct(Vec18& x, Mat18& P, const std::array<LegMeasurement, kNumLegs>& leg
 
 // A foot with no contact moves with the body: its state becomes base + kinematics, with
 // the covariance that follows from that (fully correlated with the base position).
-void anchorToBase(Vec18& x, Mat18& P, int l, const LegMeasurement& leg, const KalmanFilterConfig& c) {
+void anchorToBase(Vec18& x, Mat18& P, int l, const LegMeasurement& leg, const KalmanFilterSettings& c) {
   const int f = footState(l);
   x.segment<3>(f) = x.segment<3>(kPosition) + leg.foot_minus_base_world;
   P.middleRows<3>(f) = P.middleRows<3>(kPosition);
@@ -237,12 +238,12 @@ void symmetrise(Mat18& P) { P = 0.5 * (P + P.transpose()).eval(); }
 // `imu_offset_world` = R r_imu and `imu_velocity_world` = R (w x r_imu): the configured start
 // and the rest are the trunk origin's, the filter's base point is the IMU.
 void initialiseOnFlatGround(Vec18& x, Mat18& P, const std::array<LegMeasurement, kNumLegs>& legs,
-                            const Vec3& imu_offset_world, const Vec3& imu_velocity_world, const KalmanFilterConfig& c) {
+                            const Vec3& imu_offset_world, const Vec3& imu_velocity_world, const KalmanFilterSettings& c) {
   double mean_foot_z_rel = 0.0;
   for (const LegMeasurement& leg : legs) mean_foot_z_rel += leg.foot_minus_base_world.z() / kNumLegs;
   x.setZero();
   x.segment<3>(kPosition) = Vec3(c.initial_position_x + imu_offset_world.x(), c.initial_position_y + imu_offset_world.y(),
-                                 c.foot_radius - mean_foot_z_rel);
+                                 legs[0].foot_radius - mean_foot_z_rel);
   x.segment<3>(kVelocity) = imu_velocity_world;
   for (int l = 0; l < kNumLegs; ++l) x.segment<3>(footState(l)) = x.segment<3>(kPosition) + legs[l].foot_minus_base_world;
   P = c.initial_variance * Mat18::Identity();
@@ -252,7 +253,7 @@ void initialiseOnFlatGround(Vec18& x, Mat18& P, const std::array<LegMeasurement,
 // Returns false if the result is not usable.
 bool filterStep(Vec18& x, Mat18& P, const SensorData& s, double dt, const std::array<LegMeasurement, kNumLegs>& legs,
                 const std::array<double, kNumLegs>& ground_height, const std::array<bool, kNumLegs>& used, const std::array<double, kNumLegs>& noise_factor,
-                const KalmanFilterConfig& c) {
+                const KalmanFilterSettings& c) {
   const Vec3 accel_world = s.imu_orientation.normalized() * s.imu_accel_body - Vec3(0.0, 0.0, kGravity);
   predict(x, P, accel_world, dt, noise_factor, c);
   if (!correct(x, P, legs, ground_height, used, noise_factor, c)) return false;
@@ -267,7 +268,7 @@ bool filterStep(Vec18& x, Mat18& P, const SensorData& s, double dt, const std::a
 
 // ---------------------------------------------------------------------------------------
 
-LinearKalmanFilter::LinearKalmanFilter(const model::RobotModel& model, const KalmanFilterConfig& config)
+LinearKalmanFilter::LinearKalmanFilter(const model::RobotModel& model, const KalmanFilterSettings& config)
     : config_(config), filter_(std::make_unique<Filter>()) {
   config_.validate();
   for (Leg leg : kAllLegs) legs_[legIndex(leg)] = model.legGeometry(leg);
@@ -337,6 +338,21 @@ void LinearKalmanFilter::publish(const SensorData& sensors) {
   state_.omega_body = sensors.imu_gyro_body;
   state_.q = sensors.q;
   state_.qd = sensors.qd;
+}
+
+
+void describe(SettingsVisitor& v, KalmanFilterSettings& s) {
+  v.field("imu_process_noise_position", s.imu_process_noise_position, {1e-9, 100.0}, "s_p: Q_p = s_p dt / 20");
+  v.field("imu_process_noise_velocity", s.imu_process_noise_velocity, {1e-9, 100.0}, "s_v: Q_v = s_v 9.81 dt / 20");
+  v.field("foot_process_noise_position", s.foot_process_noise_position, {1e-9, 100.0}, "s_foot: Q_foot = s_foot dt");
+  v.field("foot_sensor_noise_position", s.foot_sensor_noise_position, {1e-9, 100.0}, "m^2, foot - base position");
+  v.field("foot_sensor_noise_velocity", s.foot_sensor_noise_velocity, {1e-9, 100.0}, "(m/s)^2, base velocity from a foot");
+  v.field("foot_height_sensor_noise", s.foot_height_sensor_noise, {1e-9, 100.0}, "m^2, foot height over the ground");
+  v.field("rolling_feet", s.rolling_feet, "the foot sphere rolls: its centre moves with the calf's rotation");
+  v.field("contact_force_threshold", s.contact_force_threshold, {0.1, 500.0}, "N, full contact trust at or above");
+  v.field("stance_ramp_fraction", s.stance_ramp_fraction, {0.01, 0.5}, "trust ramps over this share at both ends of stance");
+  v.field("measured_contact_trust", s.measured_contact_trust, {0.0, 1.0}, "of a loaded foot the schedule does not vouch for");
+  v.field("low_trust_noise_gain", s.low_trust_noise_gain, {0.0, 1e6}, "noise x (1 + gain (1 - trust))");
 }
 
 }  // namespace quietstep::estimation

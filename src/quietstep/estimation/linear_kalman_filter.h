@@ -22,12 +22,13 @@
 #include <memory>
 #include <string>
 
+#include "quietstep/common/settings.h"
 #include "quietstep/estimation/state_estimator.h"
 #include "quietstep/model/robot_model.h"
 
 namespace quietstep::estimation {
 
-struct KalmanFilterConfig {
+struct KalmanFilterSettings {
   // Process noise scale factors, in Cheetah's / legged_control's form:
   //   Q_p = s_p dt / 20,  Q_v = s_v 9.81 dt / 20,  Q_foot = s_foot dt   (m^2, (m/s)^2, m^2).
   double imu_process_noise_position = 0.02;
@@ -38,7 +39,6 @@ struct KalmanFilterConfig {
   double foot_sensor_noise_position = 0.005;
   double foot_sensor_noise_velocity = 0.1;
   double foot_height_sensor_noise = 0.01;
-  double foot_radius = 0.02;  // m, a stance foot centre is this far above the ground
   // The foot is a sphere that rolls on the ground as the leg rotates: the contact point is
   // still, the centre moves at w_foot x (radius z). Off: the centre is still (Cheetah,
   // legged_control). On halves the velocity-measurement error of a swaying stance in MuJoCo.
@@ -65,6 +65,9 @@ struct KalmanFilterConfig {
   // Throws std::invalid_argument naming the first bad field.
   void validate() const;
 };
+// The profile keys (kalman:): the noises, the contact trust and rolling_feet; the initial
+// position, variance and the bounds keep their defaults. The foot radius is the robot model's.
+void describe(SettingsVisitor& v, KalmanFilterSettings& s);
 
 // Contact trust in [0, 1] of one foot, from the schedule and the measured force:
 //   trust = forceFactor(force) * (ramp + (1 - ramp) * measured_contact_trust),
@@ -73,7 +76,7 @@ struct KalmanFilterConfig {
 // at the ends of stance, rising to 1 in mid-stance, so trust is continuous across the
 // schedule's touchdown and lift-off when the foot is loaded.
 double contactTrust(bool scheduled_stance, double stance_progress, double foot_force,
-                    const KalmanFilterConfig& config);
+                    const KalmanFilterSettings& config);
 // Cheetah's ramp: 0 at touchdown, 1 after ramp_fraction of stance, back to 0 at lift-off.
 double stanceRamp(double stance_progress, double ramp_fraction);
 // 0 at or below 0 N, linear up to 1 at the threshold and above.
@@ -82,7 +85,7 @@ double contactForceFactor(double foot_force, double threshold);
 class LinearKalmanFilter final : public StateEstimator {
  public:
   // Reads the leg geometry from `model` (not kept). Validates the config.
-  explicit LinearKalmanFilter(const model::RobotModel& model, const KalmanFilterConfig& config = {});
+  explicit LinearKalmanFilter(const model::RobotModel& model, const KalmanFilterSettings& config = {});
   ~LinearKalmanFilter() override;
   LinearKalmanFilter(LinearKalmanFilter&&) noexcept;
   LinearKalmanFilter& operator=(LinearKalmanFilter&&) noexcept;
@@ -105,13 +108,13 @@ class LinearKalmanFilter final : public StateEstimator {
   // The 18 x 18 covariance: [p, v, FR, FL, RR, RL].
   Mat18 covariance() const;
   int rejectedSamples() const { return rejected_samples_; }
-  const KalmanFilterConfig& config() const { return config_; }
+  const KalmanFilterSettings& config() const { return config_; }
 
  private:
   struct Filter;  // the Eigen state, in the .cpp
   void publish(const SensorData& sensors);
 
-  KalmanFilterConfig config_;
+  KalmanFilterSettings config_;
   std::array<model::LegGeometry, kNumLegs> legs_;
   Vec3 imu_body_ = Vec3::Zero();  // the IMU in the trunk frame (RobotModel::imuPositionBody)
   std::unique_ptr<Filter> filter_;

@@ -22,7 +22,7 @@ std::string jointName(int i) {
 
 }  // namespace
 
-void SensorCheckConfig::validate() const {
+void SensorCheckSettings::validate() const {
   auto positive = [](double v, const char* field) {
     if (!(std::isfinite(v) && v > 0.0)) throw std::invalid_argument(std::string("sensor_check.") + field + " must be > 0");
   };
@@ -50,7 +50,7 @@ std::string_view toString(SensorIssue issue) {
   return "unknown";
 }
 
-SensorCheck::SensorCheck(const SensorCheckConfig& config, const Vec12& q_min, const Vec12& q_max)
+SensorCheck::SensorCheck(const SensorCheckSettings& config, const Vec12& q_min, const Vec12& q_max)
     : config_(config), q_min_(q_min), q_max_(q_max) {
   config_.validate();
   if (!(q_min.allFinite() && q_max.allFinite() && (q_min.array() < q_max.array()).all()))
@@ -133,6 +133,17 @@ bool SensorCheck::imuRepeats(const SensorData& s) {
                     s.imu_orientation.coeffs() == previous_.imu_orientation.coeffs();
   identical_imu_ = same ? identical_imu_ + 1 : 0;
   return identical_imu_ >= config_.frozen_imu_samples;
+}
+
+
+void describe(SettingsVisitor& v, SensorCheckSettings& s) {
+  v.field("max_gyro", s.max_gyro, {1.0, 100.0}, "rad/s, the IMU's range");
+  v.field("max_accel", s.max_accel, {10.0, 1000.0}, "m/s^2, the IMU's range (16 g)");
+  v.field("quaternion_norm_tolerance", s.quaternion_norm_tolerance, {1e-6, 0.5}, "allowed | |q| - 1 |");
+  v.field("joint_limit_margin", s.joint_limit_margin, {0.0, 1.0}, "rad beyond the model's joint limits");
+  v.field("max_joint_speed", s.max_joint_speed, {1.0, 200.0}, "rad/s");
+  v.field("max_foot_force", s.max_foot_force, {1.0, 1e5}, "N");
+  v.field("frozen_imu_samples", s.frozen_imu_samples, {2, 10000}, "identical IMU readings in a row");
 }
 
 }  // namespace quietstep::estimation

@@ -10,10 +10,11 @@
 #include <string_view>
 
 #include "quietstep/common/robot_io.h"
+#include "quietstep/common/settings.h"
 
 namespace quietstep::estimation {
 
-struct SensorCheckConfig {
+struct SensorCheckSettings {
   double max_gyro = 34.9;             // rad/s, the IMU's range (+-2000 deg/s)
   double max_accel = 156.9;           // m/s^2, the IMU's range (+-16 g)
   double quaternion_norm_tolerance = 0.05;
@@ -25,6 +26,7 @@ struct SensorCheckConfig {
   // Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
+void describe(SettingsVisitor& v, SensorCheckSettings& s);
 
 enum class SensorIssue {
   kNone,
@@ -42,7 +44,7 @@ std::string_view toString(SensorIssue issue);
 class SensorCheck {
  public:
   // `q_min`, `q_max`: the model's joint limits (Unitree order).
-  SensorCheck(const SensorCheckConfig& config, const Vec12& q_min, const Vec12& q_max);
+  SensorCheck(const SensorCheckSettings& config, const Vec12& q_min, const Vec12& q_max);
 
   // Classifies one sample (stateful: the clock and the frozen-IMU count).
   SensorIssue check(const SensorData& sample);
@@ -58,7 +60,7 @@ class SensorCheck {
   SensorIssue checkJoints(const SensorData& s);
   bool imuRepeats(const SensorData& s);
 
-  SensorCheckConfig config_;
+  SensorCheckSettings config_;
   Vec12 q_min_, q_max_;
   bool have_previous_ = false;
   SensorData previous_;

@@ -145,4 +145,16 @@ ContactTable GaitSchedule::contactTable(double t, int horizon, double dt) const 
   return table;
 }
 
+void describe(SettingsVisitor& v, GaitSettings& s) {
+  v.field("type", s.type, {"trot", "walk", "stand"}, "the foot sequence");
+  v.field("swing_time", s.swing_time, {0.05, 1.0}, "s a foot is in the air");
+  v.field("stance_time", s.stance_time, {0.05, 2.0}, "s a foot is down (trot)");
+}
+
+GaitSchedule makeGait(const GaitSettings& s) {
+  if (s.type == "walk") return GaitSchedule::walk(s.swing_time);
+  if (s.type == "stand") return GaitSchedule::stand();
+  return GaitSchedule::trot(s.swing_time, s.stance_time);
+}
+
 }  // namespace quietstep::gait

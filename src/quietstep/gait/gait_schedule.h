@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "quietstep/common/legs.h"
+#include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
 
 namespace quietstep::gait {
@@ -63,5 +64,15 @@ class GaitSchedule {
  private:
   GaitParams params_;
 };
+
+// A walking gait as a profile names it (gait:, terrain.stair_gait:).
+struct GaitSettings {
+  std::string type = "trot";  // trot | walk | stand
+  double swing_time = 0.25;   // s
+  double stance_time = 0.25;  // s (trot; the walk's stance is three swings)
+};
+void describe(SettingsVisitor& v, GaitSettings& s);
+// The schedule the settings name: trot(swing, stance), walk(swing) or stand().
+GaitSchedule makeGait(const GaitSettings& s);
 
 }  // namespace quietstep::gait

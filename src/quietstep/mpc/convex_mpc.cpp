@@ -232,9 +232,9 @@ void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, d
   }
 }
 
-Vec13 stateWeightDiagonal(const ConvexMpcWeights& weights) {
+Vec13 stateWeightDiagonal(const ConvexMpcSettings& weights) {
   Vec13 q = Vec13::Zero();
-  q.head<12>() = weights.state;
+  q << weights.orientation, weights.position, weights.angular_velocity, weights.velocity, 0.0;
   return q;
 }
 
@@ -249,14 +249,14 @@ Vec13 stateWeightDiagonal(const ConvexMpcWeights& weights) {
 // ---------------------------------------------------------------------------------------------
 
 struct ConvexMpc::Impl {
-  explicit Impl(const ConvexMpcWeights& w) : weights(w), q_diag(cmpc::stateWeightDiagonal(w)) {}
+  explicit Impl(const ConvexMpcSettings& w) : weights(w), q_diag(cmpc::stateWeightDiagonal(w)) {}
 
   MpcStatus iterate();
   MpcStatus solveForces();
   void unpack(const VecX& U);
   MpcStatus fail(MpcStatus status);
 
-  ConvexMpcWeights weights;
+  ConvexMpcSettings weights;
   cmpc::Vec13 q_diag;
   MpcProblem problem;
   bool problem_valid = false;
@@ -324,7 +324,7 @@ void ConvexMpc::Impl::unpack(const VecX& U) {
   }
 }
 
-ConvexMpc::ConvexMpc(ConvexMpcWeights weights) : impl_(std::make_unique<Impl>(weights)) {}
+ConvexMpc::ConvexMpc(ConvexMpcSettings weights) : impl_(std::make_unique<Impl>(weights)) {}
 ConvexMpc::~ConvexMpc() = default;
 
 void ConvexMpc::setProblem(const MpcProblem& problem) {
@@ -341,5 +341,16 @@ MpcStatus ConvexMpc::iterate() {
 }
 
 const MpcSolution& ConvexMpc::solution() const { return impl_->solution; }
+
+
+void describe(SettingsVisitor& v, ConvexMpcSettings& s) {
+  v.beginGroup("weights", "of the state error (Cheetah's order)");
+  v.field("orientation", s.orientation, {0.0, 1e6}, "roll, pitch, yaw");
+  v.field("position", s.position, {0.0, 1e6}, "COM x, y, z");
+  v.field("angular_velocity", s.angular_velocity, {0.0, 1e6}, "world frame");
+  v.field("velocity", s.velocity, {0.0, 1e6}, "COM, world frame");
+  v.endGroup();
+  v.field("force_weight", s.force, {1e-9, 1.0}, "alpha, on every force component");
+}
 
 }  // namespace quietstep::mpc

@@ -8,20 +8,24 @@
 // "x_drag" term.
 #include <memory>
 
+#include "quietstep/common/settings.h"
 #include "quietstep/mpc/mpc_solver.h"
 
 namespace quietstep::mpc {
 
-struct ConvexMpcWeights {
-  // State weights, ordered roll, pitch, yaw, x, y, z, wx, wy, wz, vx, vy, vz (Cheetah's order).
-  Eigen::Matrix<double, 12, 1> state = (Eigen::Matrix<double, 12, 1>() << 0.25, 0.25, 10, 2, 2, 50, 0, 0, 0.3, 0.2,
-                                        0.2, 0.1).finished();
-  double force = 4e-5;  // alpha, on every force component
+// The weights of the convex MPC's cost: Cheetah's (Di Carlo et al. 2018).
+struct ConvexMpcSettings {
+  Vec3 orientation = Vec3(0.25, 0.25, 10);  // roll, pitch, yaw
+  Vec3 position = Vec3(2, 2, 50);           // COM x, y, z
+  Vec3 angular_velocity = Vec3(0, 0, 0.3);  // world frame
+  Vec3 velocity = Vec3(0.2, 0.2, 0.1);      // COM, world frame
+  double force = 4e-5;                      // alpha, on every force component
 };
+void describe(SettingsVisitor& v, ConvexMpcSettings& s);
 
 class ConvexMpc final : public MpcSolver {
  public:
-  explicit ConvexMpc(ConvexMpcWeights weights = {});
+  explicit ConvexMpc(ConvexMpcSettings weights = {});
   ~ConvexMpc() override;
 
   std::string name() const override { return "cmpc"; }

@@ -103,7 +103,7 @@ inline constexpr int kRowsPerFoot = kPyramidRows;
 void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, double f_min, qp::DenseQp& dense);
 
 // The state weights as the 13-diagonal of Q (0 on the constant state).
-Vec13 stateWeightDiagonal(const ConvexMpcWeights& weights);
+Vec13 stateWeightDiagonal(const ConvexMpcSettings& weights);
 
 
 }  // namespace quietstep::mpc::cmpc

@@ -22,7 +22,7 @@ qp::RiccatiIpmSettings sparseSettings() {
 }  // namespace
 
 struct ConvexMpcSparse::Impl {
-  ConvexMpcWeights weights;
+  ConvexMpcSettings weights;
   MpcProblem problem;
   bool valid = false;
   cmpc::LinearModel model;
@@ -88,7 +88,7 @@ void ConvexMpcSparse::Impl::buildQp() {
   }
 }
 
-ConvexMpcSparse::ConvexMpcSparse(ConvexMpcWeights weights) : impl_(std::make_unique<Impl>()) {
+ConvexMpcSparse::ConvexMpcSparse(ConvexMpcSettings weights) : impl_(std::make_unique<Impl>()) {
   impl_->weights = weights;
 }
 ConvexMpcSparse::~ConvexMpcSparse() = default;

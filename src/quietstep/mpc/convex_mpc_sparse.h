@@ -11,7 +11,7 @@ namespace quietstep::mpc {
 
 class ConvexMpcSparse final : public MpcSolver {
  public:
-  explicit ConvexMpcSparse(ConvexMpcWeights weights = {});
+  explicit ConvexMpcSparse(ConvexMpcSettings weights = {});
   ~ConvexMpcSparse() override;
 
   std::string name() const override { return "cmpc-fast"; }

@@ -352,4 +352,19 @@ const Nmpc::Diagnostics& Nmpc::diagnostics() const { return impl_->diagnostics; 
 const std::vector<SrbState>& Nmpc::states() const { return impl_->x; }
 const std::vector<Vec12>& Nmpc::forces() const { return impl_->u; }
 
+
+void describe(SettingsVisitor& v, NmpcWeights& s) {
+  v.field("position", s.position, {0.0, 1e6}, "COM x, y, z");
+  v.field("velocity", s.velocity, {0.0, 1e6}, "COM, world frame");
+  v.field("angular_velocity", s.angular_velocity, {0.0, 1e6}, "body frame");
+  v.field("orientation", s.orientation, {0.0, 1e6}, "roll, pitch, yaw components of the SO(3) error");
+  v.field("force", s.force, {1e-9, 1.0}, "per foot, x, y, z, from the weight-sharing reference");
+}
+
+void describe(SettingsVisitor& v, NmpcSettings& s) {
+  group(v, "weights", s.weights, "of the cost (the paper's form)");
+  v.field("sqp_iterations", s.sqp_iterations, {1, 20}, "SQP iterations per update (1: real-time iteration)");
+  v.field("exact_exponential", s.exact_exponential, "orientation update by the exact exponential (else 3rd order)");
+}
+
 }  // namespace quietstep::mpc

@@ -14,6 +14,7 @@
 // with f_ref the weight-supporting vertical forces shared by the stance feet.
 #include <memory>
 
+#include "quietstep/common/settings.h"
 #include "quietstep/mpc/filter_line_search.h"
 #include "quietstep/mpc/mpc_solver.h"
 #include "quietstep/mpc/srb_model.h"
@@ -39,6 +40,10 @@ struct NmpcSettings {
   FilterLineSearchSettings line_search;
   qp::RiccatiIpmSettings qp = nmpcQpSettings();
 };
+// The profile keys: the weights, sqp_iterations and exact_exponential (the line search and the
+// QP tolerances are the solver's own and keep their defaults).
+void describe(SettingsVisitor& v, NmpcWeights& s);
+void describe(SettingsVisitor& v, NmpcSettings& s);
 
 class Nmpc final : public MpcSolver {
  public:

@@ -65,8 +65,8 @@ void validateCloud(const PointCloud& cloud) {
 
 }  // namespace
 
-void validate(const ElevationMapConfig& c) {
-  const std::string p = "ElevationMapConfig.";
+void validate(const ElevationMapSettings& c) {
+  const std::string p = "ElevationMapSettings.";
   requirePositive(p + "resolution", c.resolution);
   requirePositive(p + "length", c.length);
   const double cells = c.length / c.resolution;
@@ -80,8 +80,8 @@ void validate(const ElevationMapConfig& c) {
     throwInvalid(p + "max_variance", c.max_variance, "must be finite and > min_variance");
   }
   requirePositive(p + "mahalanobis_threshold", c.mahalanobis_threshold);
-  requireNonNegative("ElevationMapConfig.multi_height_noise", c.multi_height_noise);
-  requireNonNegative("ElevationMapConfig.motion_noise_per_m", c.motion_noise_per_m);
+  requireNonNegative("ElevationMapSettings.multi_height_noise", c.multi_height_noise);
+  requireNonNegative("ElevationMapSettings.motion_noise_per_m", c.motion_noise_per_m);
   const std::string disc_rule = "must be in [resolution, " + std::to_string(kMaxDiscCells) + " * resolution]";
   requireRange(p + "normal_radius", c.normal_radius, c.resolution, kMaxDiscCells * c.resolution, disc_rule);
   if (!(std::isfinite(c.max_slope) && c.max_slope > 0.0 && c.max_slope < kPi / 2)) {
@@ -116,7 +116,7 @@ std::vector<Offset> discOffsets(double radius, double resolution, int& max_cells
 
 }  // namespace
 
-ElevationMap::ElevationMap(ElevationMapConfig config) : config_(config) {
+ElevationMap::ElevationMap(ElevationMapSettings config) : config_(config) {
   validate(config_);
   n_ = static_cast<int>(std::llround(config_.length / config_.resolution));
   cells_.assign(static_cast<size_t>(n_) * n_, Cell{});
@@ -480,7 +480,7 @@ void ElevationMap::updateEdgeDistances(int ix0, int ix1, int iy0, int iy1) {
 }
 
 void ElevationMap::updateSteppability(int ix0, int ix1, int iy0, int iy1) {
-  const ElevationMapConfig& k = config_;
+  const ElevationMapSettings& k = config_;
   for (int iy = iy0; iy <= iy1; ++iy) {
     for (int ix = ix0; ix <= ix1; ++ix) {
       Cell& c = cells_[slot(ix, iy)];
@@ -553,6 +553,24 @@ std::optional<CellIndex> ElevationMap::cellAt(double x, double y) const {
   CellIndex index;
   if (!mapIndexOf(x, y, index.ix, index.iy)) return std::nullopt;
   return index;
+}
+
+
+void describe(SettingsVisitor& v, ElevationMapSettings& s) {
+  v.field("resolution", s.resolution, {0.005, 0.2}, "m per cell");
+  v.field("length", s.length, {0.5, 10.0}, "m, side of the robot-centric grid (a whole number of cells)");
+  v.field("min_variance", s.min_variance, {1e-12, 1.0}, "m^2, floor of a cell's height variance");
+  v.field("max_variance", s.max_variance, {1e-9, 10.0}, "m^2, a cell this uncertain counts as unknown");
+  v.field("mahalanobis_threshold", s.mahalanobis_threshold, {0.1, 100.0}, "a measurement further off is an outlier");
+  v.field("multi_height_noise", s.multi_height_noise, {0.0, 1.0}, "m^2 added to an old cell that disagrees");
+  v.field("motion_noise_per_m", s.motion_noise_per_m, {0.0, 1.0}, "m^2 of height variance per metre travelled");
+  v.field("normal_radius", s.normal_radius, {0.005, 0.5}, "m, neighbourhood of a cell's surface normal");
+  v.field("max_slope", s.max_slope, {0.01, 1.5}, "rad, steepest steppable surface");
+  v.field("max_roughness", s.max_roughness, {1e-4, 0.2}, "m RMS from the local plane, roughest steppable surface");
+  v.field("edge_height", s.edge_height, {0.005, 0.5}, "m, a neighbour this much higher or lower makes an edge");
+  v.field("min_edge_distance", s.min_edge_distance, {0.0, 0.1}, "m, landings at least this far from an edge");
+  v.field("max_edge_distance", s.max_edge_distance, {0.005, 0.5}, "m, edge distances are computed up to this");
+  v.field("min_normal_support", s.min_normal_support, {0.01, 1.0}, "share of the normal's disc that must be known");
 }
 
 }  // namespace quietstep::perception

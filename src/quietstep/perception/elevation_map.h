@@ -35,12 +35,13 @@
 #include <optional>
 #include <vector>
 
+#include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
 #include "quietstep/perception/point_cloud.h"
 
 namespace quietstep::perception {
 
-struct ElevationMapConfig {  // every field validated (std::invalid_argument naming it)
+struct ElevationMapSettings {  // every field validated (std::invalid_argument naming it)
   double resolution = 0.02;  // m per cell (see the header comment)
   double length = 3.0;       // m, side of the square robot-centric grid; a whole number of cells
   double min_variance = 9e-6, max_variance = 0.01;  // m^2 (Fankhauser's defaults)
@@ -60,7 +61,8 @@ struct ElevationMapConfig {  // every field validated (std::invalid_argument nam
 };
 
 // Throws std::invalid_argument naming the first bad field.
-void validate(const ElevationMapConfig& config);
+void validate(const ElevationMapSettings& config);
+void describe(SettingsVisitor& v, ElevationMapSettings& s);
 
 // Map indices of a cell: 0 <= ix, iy < cellsPerSide(); ix along world x, iy along world y.
 struct CellIndex {
@@ -97,7 +99,7 @@ struct FuseStats {
 class ElevationMap {
  public:
   // Centred on the world origin until the first recenter(). Throws std::invalid_argument on a bad config.
-  explicit ElevationMap(ElevationMapConfig config = {});
+  explicit ElevationMap(ElevationMapSettings config = {});
 
   // Keeps the grid centred on the robot (world-aligned cells, shifted by whole cells; cells leaving are
   // cleared). Only x and y are used; throws std::invalid_argument if they are not finite (or absurdly large).
@@ -141,7 +143,7 @@ class ElevationMap {
   // The cell containing world (x, y), std::nullopt outside the map.
   std::optional<CellIndex> cellAt(double x, double y) const;
   const FuseStats& lastFuse() const { return last_fuse_; }
-  const ElevationMapConfig& config() const { return config_; }
+  const ElevationMapSettings& config() const { return config_; }
 
  private:
   // One cell. The variance is stored minus the map-wide motion variance at the time of writing, so that
@@ -189,7 +191,7 @@ class ElevationMap {
   void updateEdgeDistances(int ix0, int ix1, int iy0, int iy1);
   void updateSteppability(int ix0, int ix1, int iy0, int iy1);
 
-  ElevationMapConfig config_;
+  ElevationMapSettings config_;
   int n_ = 0;                      // cells per side
   int normal_cells_ = 0;           // largest |dx| of normal_disc_ (normal_radius in whole cells)
   int edge_cells_ = 0;             // largest |dx| of edge_disc_

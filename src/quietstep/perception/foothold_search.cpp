@@ -42,22 +42,22 @@ void indexRange(double lo, double hi, double first_cell_edge, double resolution,
 
 }  // namespace
 
-void validate(const FootholdSearchConfig& c) {
+void validate(const FootholdSearchSettings& c) {
   if (!(std::isfinite(c.search_radius) && c.search_radius > 0.0 && c.search_radius <= kMaxSearchRadius)) {
-    throwInvalid("FootholdSearchConfig.search_radius", c.search_radius, "must be in (0, 1] m");
+    throwInvalid("FootholdSearchSettings.search_radius", c.search_radius, "must be in (0, 1] m");
   }
-  requireNonNegative("FootholdSearchConfig.distance_weight", c.distance_weight);
-  requireNonNegative("FootholdSearchConfig.slope_weight", c.slope_weight);
-  requireNonNegative("FootholdSearchConfig.edge_weight", c.edge_weight);
-  requireNonNegative("FootholdSearchConfig.edge_clearance", c.edge_clearance);
+  requireNonNegative("FootholdSearchSettings.distance_weight", c.distance_weight);
+  requireNonNegative("FootholdSearchSettings.slope_weight", c.slope_weight);
+  requireNonNegative("FootholdSearchSettings.edge_weight", c.edge_weight);
+  requireNonNegative("FootholdSearchSettings.edge_clearance", c.edge_clearance);
 }
 
 FootholdChoice searchFoothold(const ElevationMap& map, double nominal_x, double nominal_y,
-                              const FootholdSearchConfig& config, std::optional<std::pair<Vec3, double>> region) {
+                              const FootholdSearchSettings& config, std::optional<std::pair<Vec3, double>> region) {
   validate(config);
   if (config.edge_clearance > map.config().max_edge_distance) {
-    throwInvalid("FootholdSearchConfig.edge_clearance", config.edge_clearance,
-                 "must be <= ElevationMapConfig.max_edge_distance = " + std::to_string(map.config().max_edge_distance) +
+    throwInvalid("FootholdSearchSettings.edge_clearance", config.edge_clearance,
+                 "must be <= ElevationMapSettings.max_edge_distance = " + std::to_string(map.config().max_edge_distance) +
                      ", beyond which the map does not measure edge distances");
   }
   requireFinite("searchFoothold: nominal_x", nominal_x);
@@ -201,6 +201,15 @@ std::optional<double> maxHeightAlong(const ElevationMap& map, const Vec3& from_w
     visit(cx, cy);
   }
   return highest;
+}
+
+
+void describe(SettingsVisitor& v, FootholdSearchSettings& s) {
+  v.field("search_radius", s.search_radius, {0.01, 0.3}, "m around the nominal foothold");
+  v.field("distance_weight", s.distance_weight, {0.0, 100.0}, "cost per m moved from the nominal");
+  v.field("slope_weight", s.slope_weight, {0.0, 100.0}, "cost (m) per rad of slope");
+  v.field("edge_weight", s.edge_weight, {0.0, 100.0}, "cost per m inside the edge clearance");
+  v.field("edge_clearance", s.edge_clearance, {0.0, 0.5}, "m, edges closer than this cost (<= map.max_edge_distance)");
 }
 
 }  // namespace quietstep::perception

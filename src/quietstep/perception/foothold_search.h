@@ -15,12 +15,13 @@
 #include <optional>
 #include <utility>
 
+#include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
 #include "quietstep/perception/elevation_map.h"
 
 namespace quietstep::perception {
 
-struct FootholdSearchConfig {  // validated by validate() and by every searchFoothold() call
+struct FootholdSearchSettings {  // validated by validate() and by every searchFoothold() call
   double search_radius = 0.10;   // m, around the nominal foothold, > 0
   double distance_weight = 1.0;  // per m of displacement from the nominal, >= 0
   double slope_weight = 0.05;    // m per rad of slope, >= 0
@@ -29,7 +30,8 @@ struct FootholdSearchConfig {  // validated by validate() and by every searchFoo
 };
 
 // Throws std::invalid_argument naming the first bad field.
-void validate(const FootholdSearchConfig& config);
+void validate(const FootholdSearchSettings& config);
+void describe(SettingsVisitor& v, FootholdSearchSettings& s);
 
 struct FootholdChoice {
   Vec3 position_world = Vec3::Zero();  // x, y of the chosen cell centre (or nominal when not adjusted);
@@ -48,7 +50,7 @@ struct FootholdChoice {
 // (known = true, adjusted = false, steppable = false). Throws std::invalid_argument on a bad config, a
 // non-finite nominal or region, or edge_clearance > map.config().max_edge_distance.
 FootholdChoice searchFoothold(const ElevationMap& map, double nominal_x, double nominal_y,
-                              const FootholdSearchConfig& config,
+                              const FootholdSearchSettings& config,
                               std::optional<std::pair<Vec3, double>> region = {});
 
 // The highest known terrain in the cells the straight x-y segment between two points passes through (for

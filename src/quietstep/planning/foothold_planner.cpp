@@ -28,10 +28,11 @@ void requireNonNegative(const std::string& what, double value) {
   if (!(std::isfinite(value) && value >= 0.0)) throwInvalid(what, value, "must be finite and >= 0");
 }
 
-void validate(const std::array<Vec3, kNumLegs>& nominal_foot_body, const FootholdParams& p) {
+void validate(const std::array<Vec3, kNumLegs>& nominal_foot_body, const FootholdSettings& p) {
   requirePositive("gravity", p.gravity);
   requireNonNegative("capture_gain_scale", p.capture_gain_scale);
   requirePositive("max_offset", p.max_offset);
+  if (!std::isfinite(p.lateral_offset)) throwInvalid("lateral_offset", p.lateral_offset, "must be finite");
   for (Leg leg : kAllLegs) {
     const Vec3& foot = nominal_foot_body[legIndex(leg)];
     for (int axis = 0; axis < 2; ++axis) {
@@ -53,9 +54,10 @@ Vec3 horizontal(const Vec3& v) { return Vec3(v.x(), v.y(), 0.0); }
 
 }  // namespace
 
-FootholdPlanner::FootholdPlanner(const std::array<Vec3, kNumLegs>& nominal_foot_body, FootholdParams params)
+FootholdPlanner::FootholdPlanner(const std::array<Vec3, kNumLegs>& nominal_foot_body, FootholdSettings params)
     : nominal_(nominal_foot_body), params_(params) {
   validate(nominal_, params_);
+  for (Leg leg : kAllLegs) nominal_[legIndex(leg)].y() += leftSign(leg) * params_.lateral_offset;
 }
 
 Vec3 FootholdPlanner::plan(Leg leg, const FootholdInput& in, double time_to_touchdown) const {
@@ -85,6 +87,13 @@ Vec3 FootholdPlanner::plan(Leg leg, const FootholdInput& in, double time_to_touc
   Vec3 foothold_world = hip_td_world + offset;
   foothold_world.z() = in.ground_height;
   return foothold_world;
+}
+
+
+void describe(SettingsVisitor& v, FootholdSettings& s) {
+  v.field("capture_gain_scale", s.capture_gain_scale, {0.0, 3.0}, "times sqrt(h/g), the capture-point gain");
+  v.field("max_offset", s.max_offset, {0.01, 0.5}, "m, clamp of the Raibert + capture-point offset");
+  v.field("lateral_offset", s.lateral_offset, {-0.05, 0.1}, "m, extra outward offset of the nominal foothold");
 }
 
 }  // namespace quietstep::planning

@@ -15,15 +15,18 @@
 // v_cmd_world is the commanded body velocity rotated by the current yaw, v_world the
 // measured horizontal velocity, h the nominal COM height.
 #include "quietstep/common/legs.h"
+#include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
 
 namespace quietstep::planning {
 
-struct FootholdParams {
-  double gravity = 9.81;
+struct FootholdSettings {
+  double gravity = 9.81;            // m/s^2 (a physical constant, not a profile key)
   double capture_gain_scale = 1.0;  // multiplies sqrt(h/g), >= 0
   double max_offset = 0.25;         // m, |x| and |y| clamp of the offset from hip_td, > 0
+  double lateral_offset = 0.0;      // m, moves each nominal foothold outwards (+y on the left legs)
 };
+void describe(SettingsVisitor& v, FootholdSettings& s);
 
 struct FootholdInput {
   Vec3 position_world = Vec3::Zero();   // trunk origin
@@ -39,21 +42,21 @@ struct FootholdInput {
 class FootholdPlanner {
  public:
   // nominal_foot_body: nominal foot position under each hip in the body frame, per leg (indexed
-  // with legIndex); only x and y are used. Throws std::invalid_argument on bad params or a
-  // non-finite nominal x, y.
-  FootholdPlanner(const std::array<Vec3, kNumLegs>& nominal_foot_body, FootholdParams params);
+  // with legIndex), before the settings' lateral offset; only x and y are used. Throws
+  // std::invalid_argument on bad params or a non-finite nominal x, y.
+  FootholdPlanner(const std::array<Vec3, kNumLegs>& nominal_foot_body, FootholdSettings params);
 
   // World-frame foothold. Throws std::invalid_argument unless time_to_touchdown >= 0,
   // in.com_height > 0 and in.stance_time >= 0 (all finite).
   Vec3 plan(Leg leg, const FootholdInput& in, double time_to_touchdown) const;
 
-  const FootholdParams& params() const { return params_; }
-  // The nominal foot point under the hip (body frame, z = 0).
+  const FootholdSettings& params() const { return params_; }
+  // The nominal foot point under the hip, lateral offset included (body frame, z = 0).
   const Vec3& nominal(Leg leg) const { return nominal_[legIndex(leg)]; }
 
  private:
   std::array<Vec3, kNumLegs> nominal_;
-  FootholdParams params_;
+  FootholdSettings params_;
 };
 
 }  // namespace quietstep::planning

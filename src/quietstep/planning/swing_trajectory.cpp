@@ -27,7 +27,7 @@ void requireFinite(const std::string& what, const Vec3& p) {
   if (!p.allFinite()) throwInvalid(what, str(p), "must be finite");
 }
 
-void validate(double duration, const SwingParams& params) {
+void validate(double duration, const SwingSettings& params) {
   if (!std::isfinite(duration) || duration <= 0.0) {
     throwInvalid("duration", str(duration), "must be finite and > 0");
   }
@@ -78,7 +78,7 @@ struct Apex {
   double clearance_z, ceiling_z, min_clearance;
 };
 
-Vec3 evaluate(const Vec3& p0, const Vec3& p1, const Apex& apex, double duration, const SwingParams& params, double t,
+Vec3 evaluate(const Vec3& p0, const Vec3& p1, const Apex& apex, double duration, const SwingSettings& params, double t,
               Order order) {
   const double clearance_z = apex.clearance_z;
   const double top = std::max({p0.z(), p1.z(), clearance_z});
@@ -101,7 +101,7 @@ double clampTime(double t, double duration) {
 }  // namespace
 
 SwingTrajectory::SwingTrajectory(const Vec3& liftoff_world, const Vec3& touchdown_world, double duration,
-                                 SwingParams params)
+                                 SwingSettings params)
     : liftoff_(liftoff_world), touchdown_(touchdown_world), duration_(duration), params_(params) {
   validate(duration_, params_);
   requireFinite("liftoff_world", liftoff_);
@@ -139,6 +139,13 @@ Vec3 SwingTrajectory::velocity(double t) const {
 
 Vec3 SwingTrajectory::acceleration(double t) const {
   return evaluate(liftoff_, touchdown_, Apex{clearance_z_, ceiling_z_, min_clearance_}, duration_, params_, clampTime(t, duration_), Order::Acceleration);
+}
+
+
+void describe(SettingsVisitor& v, SwingSettings& s) {
+  v.field("apex_height", s.apex_height, {0.01, 0.25}, "m above the higher of lift-off, touchdown and the terrain between");
+  v.field("lift_fraction", s.lift_fraction, {0.1, 0.9}, "share of the swing rising (the paper: 35 % up, 65 % down)");
+  v.field("step_up_delay", s.step_up_delay, {0.0, 0.5}, "share of the swing x, y wait on a step up (< lift_fraction)");
 }
 
 }  // namespace quietstep::planning

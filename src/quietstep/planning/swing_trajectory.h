@@ -12,20 +12,22 @@
 // for the first `step_up_delay` of the swing, so the toe rises before it moves towards the riser.
 #include <limits>
 
+#include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
 
 namespace quietstep::planning {
 
-struct SwingParams {
+struct SwingSettings {
   double apex_height = 0.08;   // m above the higher of lift-off and touchdown, > 0
   double lift_fraction = 0.35; // share of the swing time spent rising, in (0, 1)
   double step_up_delay = 0.0;  // share of the swing x, y wait on a step up, in [0, lift_fraction)
 };
+void describe(SettingsVisitor& v, SwingSettings& s);
 
 class SwingTrajectory {
  public:
   // Throws std::invalid_argument on duration <= 0 or bad params.
-  SwingTrajectory(const Vec3& liftoff_world, const Vec3& touchdown_world, double duration, SwingParams params);
+  SwingTrajectory(const Vec3& liftoff_world, const Vec3& touchdown_world, double duration, SwingSettings params);
 
   // Footholds are re-planned during the swing; the lift-off point stays.
   void setTouchdown(const Vec3& touchdown_world);
@@ -50,7 +52,7 @@ class SwingTrajectory {
   double clearance_z_ = -std::numeric_limits<double>::infinity();
   double ceiling_z_ = std::numeric_limits<double>::infinity();
   double min_clearance_ = 0.0;
-  SwingParams params_;
+  SwingSettings params_;
 };
 
 }  // namespace quietstep::planning

@@ -140,7 +140,7 @@ std::string scenePath(const std::string& scene) {
 Session::Session(const RunOptions& o) : options_(o) {
   validateOptions(o);
   config_ = loadConfig(o);
-  timeline_.walk_start = timeline_.start_request + config_.stand_up.duration + config_.min_stand_time + 0.3;
+  timeline_.walk_start = timeline_.start_request + config_.stand_up.duration + config_.behavior.min_stand_time + 0.3;
   timeline_.end = timeline_.walk_start + o.duration;
   if (!o.output_dir.empty()) std::filesystem::create_directories(o.output_dir);
   robot_ = std::make_unique<robot::MujocoRobot>(simulatorConfig(o, timeline_));

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "quietstep/common/legs.h"
+#include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
 
 namespace quietstep::model {
@@ -27,6 +28,7 @@ struct TaskGains {
   Vec3 kp = Vec3::Zero();
   Vec3 kd = Vec3::Zero();
 };
+void describe(SettingsVisitor& v, TaskGains& s);
 
 struct LinearTarget {
   Vec3 position_world = Vec3::Zero();

@@ -23,7 +23,7 @@ void contactJacobian(const model::RobotModel& model, const ContactSet& contacts,
   }
 }
 
-Wbic::Wbic(WbicParams params) : params_(params) {}
+Wbic::Wbic(WbicSettings params) : params_(params) {}
 
 void Wbic::cascade(const model::RobotModel& model, const ContactSet& contacts, const std::vector<WbcTask>& tasks,
                    Vec18& qdd) const {
@@ -82,7 +82,7 @@ void Wbic::buildRelaxationQp(const model::RobotModel& model, const ContactSet& c
   qp_.b_eq = Jc_fb_T * f_mpc - (A.topRows<6>() * qdd + model.biasForces().head<6>());
 
   // Friction pyramid and normal-force bounds on f = f_mpc + δ_f:  W δ_f >= r - W f_mpc.
-  const double mu = params_.friction_coefficient;
+  const double mu = contacts.friction_coefficient;
   Eigen::Matrix<double, 6, 3> W;
   W << 0, 0, 1,  //  f_z >= 0
       -1, 0, mu,  // mu f_z - f_x >= 0
@@ -126,6 +126,17 @@ WbicResult Wbic::solve(const model::RobotModel& model, const ContactSet& contact
   const Vec18 full = model.massMatrix() * result.qdd + model.biasForces() - generalized_contact;
   result.tau = full.tail<12>();
   return result;
+}
+
+
+void describe(SettingsVisitor& v, WbicSettings& s) {
+  group(v, "body", s.body, "trunk position task");
+  group(v, "orientation", s.orientation, "trunk orientation task");
+  group(v, "foot", s.foot, "swing-foot position tasks");
+  v.field("floating_base_weight", s.floating_base_weight, {1e-6, 1e6}, "Q1 on the floating-base relaxation");
+  v.field("reaction_force_weight", s.reaction_force_weight, {1e-6, 1e6}, "Q2 on the reaction-force relaxation");
+  v.field("max_normal_force", s.max_normal_force, {10.0, 2000.0}, "N per stance foot");
+  v.field("pinv_tolerance", s.pinv_tolerance, {1e-12, 1e-2}, "relative singular-value cut-off of the pseudo-inverses");
 }
 
 }  // namespace quietstep::wbc

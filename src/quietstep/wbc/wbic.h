@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "quietstep/common/legs.h"
+#include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
 #include "quietstep/qp/dense_qp.h"
 #include "quietstep/wbc/wbc_task.h"
@@ -20,13 +21,18 @@ class RobotModel;
 
 namespace quietstep::wbc {
 
-struct WbicParams {
-  double floating_base_weight = 0.1;  // Q1 on δ_fb
+// The WBIC's settings: the gains of its tasks (wbc_task.h; the controller builds the tasks with
+// them) and the weights and bounds of its relaxation QP.
+struct WbicSettings {
+  TaskGains body{Vec3(100, 100, 100), Vec3(10, 10, 10)};         // trunk position
+  TaskGains orientation{Vec3(100, 100, 100), Vec3(10, 10, 10)};  // trunk orientation
+  TaskGains foot{Vec3(500, 500, 500), Vec3(10, 10, 10)};         // swing feet
+  double floating_base_weight = 0.1;   // Q1 on δ_fb
   double reaction_force_weight = 1.0;  // Q2 on δ_f
-  double friction_coefficient = 0.4;
   double max_normal_force = 300.0;     // N
   double pinv_tolerance = 1e-6;        // singular values below this (relative) are dropped
 };
+void describe(SettingsVisitor& v, WbicSettings& s);
 
 struct WbicResult {
   qp::QpStatus status = qp::QpStatus::kInvalidProblem;
@@ -39,18 +45,19 @@ struct WbicResult {
 // Stance foot contact constraint: stacked foot Jacobians and biases of the stance legs.
 struct ContactSet {
   std::array<bool, kNumLegs> stance{};
+  double friction_coefficient = 0.4;  // mu of the pyramid on every stance foot (the controller's friction_coefficient)
   int count() const;
 };
 
 class Wbic {
  public:
-  explicit Wbic(WbicParams params = {});
+  explicit Wbic(WbicSettings params = {});
   // `model` must be updated at the current state; `tasks` in priority order;
   // `forces_mpc_world` is the MPC's reaction-force plan (world frame, 12).
   WbicResult solve(const model::RobotModel& model, const ContactSet& contacts, const std::vector<WbcTask>& tasks,
                    const Vec12& forces_mpc_world);
 
-  const WbicParams& params() const { return params_; }
+  const WbicSettings& params() const { return params_; }
 
  private:
   void cascade(const model::RobotModel& model, const ContactSet& contacts, const std::vector<WbcTask>& tasks,
@@ -58,7 +65,7 @@ class Wbic {
   void buildRelaxationQp(const model::RobotModel& model, const ContactSet& contacts, const Vec18& qdd,
                          const Vec12& forces_mpc_world);
 
-  WbicParams params_;
+  WbicSettings params_;
   qp::GoldfarbIdnaniSolver solver_;
   qp::DenseQp qp_;
   qp::QpSolution qp_solution_;
