@@ -13,32 +13,14 @@
 #include "quietstep/common/config_reader.h"
 #include "quietstep/common/paths.h"
 #include "quietstep/control/controller_config.h"
-#include "quietstep/control/mpc_factory.h"
+#include "quietstep/control/controller_factory.h"
 #include "quietstep/sim/live_run.h"
-#include "quietstep/sim/scenario.h"
-#include "quietstep/sim/simulation_run.h"
-#include "quietstep/sim/sweep.h"
+#include "quietstep/experiments/scenario.h"
+#include "quietstep/experiments/simulation_run.h"
+#include "quietstep/experiments/sweep.h"
 #include "robot_commands.h"
 
 namespace {
-
-void printSummary(const quietstep::sim::RunSummary& s, const std::string& out_dir) {
-  std::printf("quietstep run: controller %s, %.1f s %s\n", s.controller.c_str(), s.duration_s,
-              s.commanded_speed_mps != 0.0 ? "walking" : "in place");
-  std::printf("  result            %s\n", s.fell ? ("FELL: " + s.failure_reason).c_str() : "did not fall");
-  std::printf("  forward speed     %.3f m/s (commanded %.2f)\n", s.mean_forward_speed_mps, s.commanded_speed_mps);
-  std::printf("  roll / pitch rate %.3f / %.3f rad/s RMS\n", s.rms_roll_rate_radps, s.rms_pitch_rate_radps);
-  std::printf("  max |roll|/|pitch| %.3f / %.3f rad\n", s.max_abs_roll_rad, s.max_abs_pitch_rad);
-  std::printf("  mean height       %.3f m\n", s.mean_height_m);
-  std::printf("  MPC               %.0f updates (%.0f /s), solve %.2f ms median, %.2f ms p99, %.0f failed\n",
-              s.mpc_updates, s.mpc_updates_per_s, s.mpc_solve_ms_median, s.mpc_solve_ms_p99, s.mpc_failures);
-  std::printf("  WBIC              %.3f ms mean per tick\n", s.wbc_time_mean_ms);
-  std::printf("  estimator         %s: velocity error %.3f m/s RMS, height error %.1f mm RMS; %.0f samples rejected\n",
-              s.estimator.c_str(), s.estimate_velocity_rms_error_mps, 1e3 * s.estimate_height_rms_error_m,
-              s.sensor_rejections);
-  std::printf("  wall time         %.1f s\n", s.wall_time_s);
-  if (!out_dir.empty()) std::printf("  written           %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
-}
 
 // With --scenario the file sets the run; these options may still override it.
 const std::vector<std::string> kScenarioOverrides = {"--out", "--realtime", "--duration", "--controller", "--seed",
@@ -52,26 +34,26 @@ quietstep::sim::RunOptions scenarioOptions(const CLI::App& run, const std::strin
     if (std::find(kScenarioOverrides.begin(), kScenarioOverrides.end(), name) == kScenarioOverrides.end())
       throw std::runtime_error(name + " cannot be combined with --scenario (set it in the scenario file)");
   }
-  quietstep::sim::RunOptions o = quietstep::sim::loadScenario(quietstep::projectPath(scenario));
+  quietstep::sim::RunOptions o = quietstep::experiments::loadScenario(quietstep::projectPath(scenario));
   o.output_dir = cli.output_dir;
-  o.realtime = cli.realtime;
+  o.controller.realtime = cli.controller.realtime;
   o.video_path = cli.video_path;
   if (run.count("--duration")) o.duration = cli.duration;
-  if (run.count("--controller")) o.controller = cli.controller;
+  if (run.count("--controller")) o.controller.name = cli.controller.name;
   if (run.count("--seed")) o.seed = o.camera_config.seed = cli.seed;  // as sensors.seed in the file
-  if (run.count("--estimator")) o.estimator = cli.estimator;
+  if (run.count("--estimator")) o.controller.estimator = cli.controller.estimator;
   return o;
 }
 
 int runSweepCommand(const std::string& file, int jobs) {
   if (jobs < 1 || jobs > 64) throw std::runtime_error("sweep: --jobs must be in [1, 64]");
-  const quietstep::sim::Sweep sweep = quietstep::sim::loadSweep(quietstep::projectPath(file));
+  const quietstep::experiments::Sweep sweep = quietstep::experiments::loadSweep(quietstep::projectPath(file));
   std::printf("quietstep sweep %s: %zu runs, %d in parallel, into %s\n", sweep.name.c_str(), sweep.runs.size(), jobs,
               quietstep::projectPath(sweep.out_dir).c_str());
-  quietstep::sim::SweepOptions so;
+  quietstep::experiments::SweepOptions so;
   so.jobs = jobs;
-  const quietstep::sim::SweepResult r = quietstep::sim::runSweep(sweep, so);
-  quietstep::sim::writeSweepTables(sweep);
+  const quietstep::experiments::SweepResult r = quietstep::experiments::runSweep(sweep, so);
+  quietstep::experiments::writeSweepTables(sweep);
   std::printf("  %d ran, %d already done, %d failed to run; %.1f s wall time\n", r.ran, r.skipped, r.failed,
               r.wall_time_s);
   std::printf("  written %s/results.csv, results.md\n", quietstep::projectPath(sweep.out_dir).c_str());
@@ -89,30 +71,29 @@ int main(int argc, char** argv) {
   });
 
   quietstep::sim::RunOptions options;
-  options.controller = "nmpc";
   options.output_dir = "out/run";
   bool stand = false, echo_config = false;
   std::string controllers;
   for (const auto& n : quietstep::control::mpcSolverNames()) controllers += (controllers.empty() ? "" : ", ") + n;
 
   CLI::App* run = app.add_subcommand("run", "Simulate the Go1 in MuJoCo: stand up, then walk (lock-step)");
-  run->add_option("--controller", options.controller, "MPC strategy: " + controllers)->capture_default_str();
+  run->add_option("--controller", options.controller.name, "MPC strategy: " + controllers)->capture_default_str();
   run->add_option("--speed", options.speed, "Forward speed command, m/s")->capture_default_str();
   run->add_option("--lateral-speed", options.lateral_speed, "Lateral speed command, m/s")->capture_default_str();
   run->add_option("--yaw-rate", options.yaw_rate, "Yaw-rate command, rad/s")->capture_default_str();
   run->add_option("--duration", options.duration, "Seconds of walking after the start-up")->capture_default_str();
   run->add_option("--scene", options.scene, "Scene name in models/go1/scenes, or an MJCF path")->capture_default_str();
-  run->add_option("--config", options.config_path,
+  run->add_option("--config", options.controller.profile,
                   "Controller YAML overriding the embedded defaults (default: config/quiet.yaml for nmpc, "
-                  "none for the convex MPCs)");
+                  "'embedded' (no file) for the convex MPCs)");
   run->add_option("--out", options.output_dir, "Output folder for log.csv and summary.json ('' = none)")
       ->capture_default_str();
   run->add_option("--drag", options.drag_force, "Handler drag at the harness, N (backward, 45 deg up)")
       ->capture_default_str();
   run->add_option("--push", options.push_force, "Sideways push at the trunk, N, lasting 0.01 s")->capture_default_str();
   run->add_option("--push-time", options.push_time, "Push time, s after walking starts")->capture_default_str();
-  run->add_flag("--realtime", options.realtime, "Run the MPC on its own thread (not deterministic)");
-  run->add_option("--estimator", options.estimator, "State estimator: kalman, or ground-truth (the simulator's state)")
+  run->add_flag("--realtime", options.controller.realtime, "Run the MPC on its own thread (not deterministic)");
+  run->add_option("--estimator", options.controller.estimator, "State estimator: kalman, or ground-truth (the simulator's state)")
       ->capture_default_str();
   run->add_flag("--ideal-sensors", options.ideal_sensors,
                 "Exact sensors, no command delay, no motor torque-speed limit (default: Go1-like)");
@@ -134,14 +115,15 @@ int main(int argc, char** argv) {
   run->add_option("--video", options.video_path, "Record the run to an MP4 (off-screen, headless; needs ffmpeg)");
 
   quietstep::sim::RunOptions view_options;
-  view_options.controller = "nmpc";
   view_options.speed = 0.0;
   view_options.duration = 3600.0;
   CLI::App* view = app.add_subcommand(
       "view", "Live MuJoCo window in real time; arrows: speed and yaw rate, space: stop, g: go (after a stair "
               "pause), p: pause, q: quit");
-  view->add_option("--controller", view_options.controller, "MPC strategy: " + controllers)->capture_default_str();
-  view->add_option("--config", view_options.config_path, "Controller YAML (default: config/quiet.yaml for nmpc)");
+  view->add_option("--controller", view_options.controller.name, "MPC strategy: " + controllers)
+      ->capture_default_str();
+  view->add_option("--config", view_options.controller.profile,
+                   "Controller YAML (default: config/quiet.yaml for nmpc, 'embedded' for the convex MPCs)");
   view->add_option("--scene", view_options.scene, "Scene name or MJCF path")->capture_default_str();
   view->add_option("--speed", view_options.speed, "Initial forward speed command, m/s")->capture_default_str();
   view->add_option("--yaw-rate", view_options.yaw_rate, "Initial yaw-rate command, rad/s")->capture_default_str();
@@ -170,28 +152,21 @@ int main(int argc, char** argv) {
     if (sweep->parsed()) return runSweepCommand(sweep_file, jobs);
     if (view->parsed()) {
       if (!view_scenario.empty()) {
-        view_options = quietstep::sim::loadScenario(quietstep::projectPath(view_scenario));
+        view_options = quietstep::experiments::loadScenario(quietstep::projectPath(view_scenario));
         view_options.duration = 3600.0;
         view_options.operator_events.clear();  // the viewer's g key is the handler's "go"
       }
-      if (view_options.config_path.empty() && view_options.controller == "nmpc")
-        view_options.config_path = "config/quiet.yaml";
       quietstep::sim::runLive(view_options);
       return 0;
     }
     if (!scenario.empty()) options = scenarioOptions(*run, scenario, options);
-    if (options.config_path.empty() && options.controller == "nmpc" && scenario.empty())
-      options.config_path = "config/quiet.yaml";
     if (echo_config) {
-      const auto config = options.config_path.empty()
-                              ? quietstep::control::ControllerConfig{}
-                              : quietstep::control::loadControllerConfig(quietstep::projectPath(options.config_path));
-      std::cout << quietstep::control::echo(config);
+      std::cout << quietstep::control::echo(quietstep::control::loadControllerProfile(options.controller));
       return 0;
     }
     options.walk = !stand;
-    const quietstep::sim::RunSummary summary = quietstep::sim::runSimulation(options);
-    printSummary(summary, options.output_dir);
+    const quietstep::experiments::RunSummary summary = quietstep::experiments::runSimulation(options);
+    std::fputs(quietstep::experiments::summaryText(summary, options.output_dir).c_str(), stdout);
     return summary.fell ? 2 : 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "quietstep: error: %s\n", e.what());

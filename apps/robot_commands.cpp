@@ -1,6 +1,6 @@
 // `quietstep emulate-go1` and `quietstep robot`: their options, the signal handling both
 // share (Ctrl-C / SIGTERM end a run cleanly, with its summary), and the emulator's report.
-// The robot's loop is in robot_run.cpp.
+// The robot's loop is hardware/robot_run.h, the emulator sim/go1_emulator.h.
 #include "robot_commands.h"
 
 #include <CLI/CLI.hpp>
@@ -11,9 +11,9 @@
 #include <string>
 
 #include "quietstep/behavior/operator_command.h"
-#include "quietstep/control/mpc_factory.h"
+#include "quietstep/control/controller_factory.h"
 #include "quietstep/sim/go1_emulator.h"
-#include "robot_run.h"
+#include "quietstep/hardware/robot_run.h"
 
 namespace quietstep::apps {
 
@@ -27,7 +27,7 @@ struct RobotCommands {
   CLI::App* emulate = nullptr;
   CLI::App* robot = nullptr;
   EmulateOptions emulate_options;
-  RobotOptions robot_options;
+  hardware::RobotOptions robot_options;
 };
 
 namespace {
@@ -51,15 +51,11 @@ void installSignalHandlers() {
 
 int runEmulator(EmulateOptions o) {
   sim::Go1EmulatorConfig& c = o.config;
-  c.port = portOption(o.port, "--port", "emulate-go1");
-  c.controller_port = portOption(o.controller_port, "--controller-port", "emulate-go1");
-  c.crc = parseCrc(o.crc, "emulate-go1");
+  c.port = hardware::portOption(o.port, "--port", "emulate-go1");
+  c.controller_port = hardware::portOption(o.controller_port, "--controller-port", "emulate-go1");
+  c.crc = hardware::parseCrc(o.crc, "emulate-go1");
   sim::Go1Emulator emulator(c);
-  std::printf("quietstep emulate-go1: Go1 on %s:%d, states to port %d; drop %g, delay %g s, jitter %g s, reorder %g, "
-              "corrupt %g\n",
-              c.address.c_str(), emulator.localPort(), c.controller_port, c.faults.drop, c.faults.delay,
-              c.faults.jitter, c.faults.reorder, c.faults.corrupt);
-  if (c.stop_after >= 0.0) std::printf("  states stop %g s after the first command\n", c.stop_after);
+  std::fputs(sim::emulatorBanner(c, emulator.localPort()).c_str(), stdout);
   std::fflush(stdout);
   // The signal handler stops this emulator; it must not see it once it is gone.
   struct Registration {
@@ -70,22 +66,7 @@ int runEmulator(EmulateOptions o) {
     ~Registration() { g_emulator = nullptr; }
   } registration(&emulator);
   const sim::Go1EmulatorSummary s = emulator.run();
-  std::printf("quietstep emulate-go1: %.1f s emulated\n", s.emulated_s);
-  std::printf("  result          %s\n", s.fell ? ("FELL: " + s.fall_reason).c_str() : "did not fall");
-  std::printf("  walk            %.1f s, %.2f m, %.3f m/s mean, %.3f m/s steady\n", s.walk_time_s, s.distance_m,
-              s.mean_forward_speed_mps, s.steady_forward_speed_mps);
-  std::printf("  states          %llu offered, %llu dropped, %llu corrupted, %llu reordered by the link\n",
-              static_cast<unsigned long long>(s.states_offered), static_cast<unsigned long long>(s.state_link.dropped),
-              static_cast<unsigned long long>(s.state_link.corrupted),
-              static_cast<unsigned long long>(s.state_link.reordered));
-  std::printf("  commands        %llu received, %llu accepted, refused: %s\n",
-              static_cast<unsigned long long>(s.commands_received),
-              static_cast<unsigned long long>(s.commands.accepted),
-              refusedText(s.commands).c_str());
-  std::printf("  loop            %llu cycles, %llu overruns, lateness p99 %.3f ms, max %.3f ms\n",
-              static_cast<unsigned long long>(s.loop.cycles), static_cast<unsigned long long>(s.loop.overruns),
-              1e3 * s.loop.lateness_p99_s, 1e3 * s.loop.lateness_max_s);
-  if (!c.output_dir.empty()) std::printf("  written         %s/summary.json\n", c.output_dir.c_str());
+  std::fputs(sim::emulatorReportText(s, c).c_str(), stdout);
   return s.fell ? 2 : 0;
 }
 
@@ -123,7 +104,7 @@ void addEmulateOptions(CLI::App& app, RobotCommands& r) {
 }
 
 void addRobotOptions(CLI::App& app, RobotCommands& r) {
-  RobotOptions& o = r.robot_options;
+  hardware::RobotOptions& o = r.robot_options;
   std::string controllers;
   for (const auto& n : control::mpcSolverNames()) controllers += (controllers.empty() ? "" : ", ") + n;
   CLI::App* c = app.add_subcommand(
@@ -135,17 +116,18 @@ void addRobotOptions(CLI::App& app, RobotCommands& r) {
   c->add_option("--robot-ip", o.robot_ip, "IPv4 address of the robot's leg MCU")->capture_default_str();
   c->add_option("--robot-port", o.robot_port, "UDP port of the robot")->capture_default_str();
   c->add_option("--local-port", o.local_port, "Local UDP port the robot sends states to")->capture_default_str();
-  c->add_option("--controller", o.controller, "MPC strategy: " + controllers)->capture_default_str();
-  c->add_option("--config", o.config_path, "Controller YAML (default: config/quiet.yaml for nmpc)");
+  c->add_option("--controller", o.controller.name, "MPC strategy: " + controllers)->capture_default_str();
+  c->add_option("--config", o.controller.profile,
+                "Controller YAML (default: config/quiet.yaml for nmpc, 'embedded' defaults for the convex MPCs)");
   c->add_option("--crc", o.crc, "CRC form of the commands sent: plain or obfuscated (states: either)")
       ->capture_default_str();
   c->add_flag("--dry-run", o.dry_run, "Compute commands from the live state but send damping only");
   c->add_option("--rt-priority", o.rt_priority, "SCHED_FIFO priority of the 500 Hz loop (0: normal)")
       ->capture_default_str();
   c->add_option("--cpu", o.cpu, "Pin the 500 Hz loop to this CPU (-1: no pinning)")->capture_default_str();
-  c->add_option("--mpc-priority", o.mpc_priority, "SCHED_FIFO priority of the MPC thread (0: normal)")
+  c->add_option("--mpc-priority", o.controller.mpc_thread_priority, "SCHED_FIFO priority of the MPC thread (0: normal)")
       ->capture_default_str();
-  c->add_option("--mpc-cpu", o.mpc_cpu, "Pin the MPC thread to this CPU (-1: no pinning)")->capture_default_str();
+  c->add_option("--mpc-cpu", o.controller.mpc_thread_cpu, "Pin the MPC thread to this CPU (-1: no pinning)")->capture_default_str();
   c->add_option("--command-port", o.command_port, "UDP command socket on 127.0.0.1 (0: off)")->capture_default_str();
   c->add_option("--speed", o.speed, "Initial forward speed target, m/s")->capture_default_str();
   c->add_flag("--start", o.start, "Request the stand-up at once (as the `start` command)");
@@ -176,7 +158,7 @@ bool runRobotCommands(const RobotCommands& commands, int& exit_code) {
   }
   if (commands.robot->parsed()) {
     installSignalHandlers();
-    exit_code = runRobot(commands.robot_options, g_interrupted);
+    exit_code = hardware::runRobot(commands.robot_options, g_interrupted);
     return true;
   }
   return false;

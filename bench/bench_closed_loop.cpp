@@ -4,7 +4,7 @@
 // wall-clock second (the real-time factor).
 #include <benchmark/benchmark.h>
 
-#include "quietstep/sim/simulation_run.h"
+#include "quietstep/experiments/simulation_run.h"
 
 namespace {
 
@@ -15,7 +15,7 @@ void BM_TrotOneMeterPerSecond(benchmark::State& state) {
   o.output_dir = "";
   double simulated = 0.0;
   for (auto _ : state) {
-    const quietstep::sim::RunSummary s = quietstep::sim::runSimulation(o);
+    const quietstep::experiments::RunSummary s = quietstep::experiments::runSimulation(o);
     benchmark::DoNotOptimize(s.mean_forward_speed_mps);
     simulated += s.duration_s + 2.5;  // walking phase plus the start-up sequence
   }

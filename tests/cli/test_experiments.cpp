@@ -9,9 +9,9 @@
 #include <string>
 
 #include "quietstep/common/paths.h"
-#include "quietstep/sim/sweep.h"
+#include "quietstep/experiments/sweep.h"
 
-namespace quietstep::sim {
+namespace quietstep::experiments {
 namespace {
 
 namespace fs = std::filesystem;
@@ -57,4 +57,4 @@ INSTANTIATE_TEST_SUITE_P(Experiments, ExperimentSmoke,
                          });
 
 }  // namespace
-}  // namespace quietstep::sim
+}  // namespace quietstep::experiments

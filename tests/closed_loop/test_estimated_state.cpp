@@ -4,7 +4,7 @@
 // which is rejected and held for a short glitch and damped when it persists.
 #include <gtest/gtest.h>
 
-#include "quietstep/sim/simulation_run.h"
+#include "quietstep/experiments/simulation_run.h"
 
 namespace quietstep::sim {
 namespace {
@@ -12,8 +12,8 @@ namespace {
 // The make-run demo: the quiet profile (NMPC), 1.0 m/s for 20 s.
 RunOptions quietWalk(double duration = 20.0) {
   RunOptions o;
-  o.controller = "nmpc";
-  o.config_path = "config/quiet.yaml";
+  o.controller.name = "nmpc";
+  o.controller.profile = "config/quiet.yaml";
   o.speed = 1.0;
   o.duration = duration;
   return o;
@@ -21,9 +21,9 @@ RunOptions quietWalk(double duration = 20.0) {
 
 TEST(EstimatedState, KalmanFilterTracksTheTruthWhileWalking) {
   const RunOptions o = quietWalk();
-  ASSERT_EQ(o.estimator, "kalman");
+  ASSERT_EQ(o.controller.estimator, "kalman");
   ASSERT_FALSE(o.ideal_sensors);
-  const RunSummary s = runSimulation(o);
+  const experiments::RunSummary s = experiments::runSimulation(o);
   EXPECT_FALSE(s.fell) << s.failure_reason;
   // The bounds: velocity RMS error under 0.05 m/s, height error under 1 cm.
   EXPECT_LT(s.estimate_velocity_rms_error_mps, 0.05);
@@ -34,9 +34,9 @@ TEST(EstimatedState, KalmanFilterTracksTheTruthWhileWalking) {
 
 TEST(EstimatedState, WalksAsOnGroundTruth) {
   RunOptions o = quietWalk(10.0);
-  const RunSummary estimated = runSimulation(o);
-  o.estimator = "ground-truth";
-  const RunSummary truth = runSimulation(o);
+  const experiments::RunSummary estimated = experiments::runSimulation(o);
+  o.controller.estimator = "ground-truth";
+  const experiments::RunSummary truth = experiments::runSimulation(o);
   EXPECT_FALSE(estimated.fell) << estimated.failure_reason;
   EXPECT_FALSE(truth.fell) << truth.failure_reason;
   EXPECT_NEAR(estimated.mean_forward_speed_mps, truth.mean_forward_speed_mps, 0.03);
@@ -48,13 +48,13 @@ TEST(EstimatedState, WalksAsOnGroundTruth) {
 // 2 kg payload on the back that the controller's model does not have (15 % more mass).
 TEST(EstimatedState, NmpcSurvivesDragAndPushWithAnUnknownPayload) {
   RunOptions o = quietWalk(20.0);
-  o.config_path = "config/quiet-swing0.3.yaml";
+  o.controller.profile = "config/quiet-swing0.3.yaml";
   o.speed = 1.2;
   o.drag_force = 25.0;
   o.push_force = 100.0;
   o.push_time = 10.0;
   o.mismatch.payload_mass = 2.0;
-  const RunSummary s = runSimulation(o);
+  const experiments::RunSummary s = experiments::runSimulation(o);
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_LT(s.max_abs_roll_rad, 0.25);  // the NMPC tests' bound
   EXPECT_LT(s.max_abs_pitch_rad, 0.25);
@@ -73,7 +73,7 @@ robot::SensorFault fault(robot::SensorFault::Kind kind, double start, double dur
 TEST(EstimatedState, AShortImuGlitchIsRejectedAndTheRobotWalksOn) {
   RunOptions o = quietWalk(6.0);
   o.sensor_faults.push_back(fault(robot::SensorFault::Kind::kNonFiniteImu, 3.0, 0.01));  // 5 samples
-  const RunSummary s = runSimulation(o);
+  const experiments::RunSummary s = experiments::runSimulation(o);
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_EQ(s.sensor_rejections, 5.0);
 }
@@ -81,7 +81,7 @@ TEST(EstimatedState, AShortImuGlitchIsRejectedAndTheRobotWalksOn) {
 TEST(EstimatedState, AFrozenImuEndsInDamping) {
   RunOptions o = quietWalk(6.0);
   o.sensor_faults.push_back(fault(robot::SensorFault::Kind::kFrozenImu, 3.0, 3.0));
-  const RunSummary s = runSimulation(o);
+  const experiments::RunSummary s = experiments::runSimulation(o);
   ASSERT_TRUE(s.fell);
   EXPECT_NE(s.failure_reason.find("sensor"), std::string::npos) << s.failure_reason;
   EXPECT_NE(s.failure_reason.find("IMU repeated"), std::string::npos) << s.failure_reason;
@@ -92,7 +92,7 @@ TEST(EstimatedState, AFrozenImuEndsInDamping) {
 TEST(EstimatedState, AnImpossibleJointReadingEndsInDamping) {
   RunOptions o = quietWalk(6.0);
   o.sensor_faults.push_back(fault(robot::SensorFault::Kind::kImpossibleJoint, 3.0, 1.0, 1));
-  const RunSummary s = runSimulation(o);
+  const experiments::RunSummary s = experiments::runSimulation(o);
   ASSERT_TRUE(s.fell);
   EXPECT_NE(s.failure_reason.find("FL calf"), std::string::npos) << s.failure_reason;
   EXPECT_NEAR(s.failure_time_s, 3.0 + 0.022, 0.01);

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "quietstep/sim/simulation_run.h"
+#include "quietstep/experiments/simulation_run.h"
 #include "quietstep/sim/tick_sample.h"
 
 namespace quietstep::sim {
@@ -13,7 +13,7 @@ namespace {
 
 RunOptions walking(double speed, double yaw_rate, double duration) {
   RunOptions o;
-  o.controller = "cmpc";
+  o.controller.name = "cmpc";
   o.speed = speed;
   o.yaw_rate = yaw_rate;
   o.duration = duration;
@@ -24,7 +24,7 @@ RunOptions walking(double speed, double yaw_rate, double duration) {
 TEST(ClosedLoop, StandsFiveSeconds) {
   RunOptions o = walking(0.0, 0.0, 5.0);
   o.walk = false;
-  const RunSummary s = runSimulation(o);
+  const experiments::RunSummary s = experiments::runSimulation(o);
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_NEAR(s.duration_s, 5.0, 0.01);
   EXPECT_LT(s.max_height_error_m, 0.01);   // height error < 1 cm
@@ -34,7 +34,7 @@ TEST(ClosedLoop, StandsFiveSeconds) {
 }
 
 TEST(ClosedLoop, TrotsInPlaceTenSeconds) {
-  const RunSummary s = runSimulation(walking(0.0, 0.0, 10.0));
+  const experiments::RunSummary s = experiments::runSimulation(walking(0.0, 0.0, 10.0));
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_NEAR(s.duration_s, 10.0, 0.01);
   EXPECT_LT(s.horizontal_drift_m, 0.10);
@@ -47,7 +47,7 @@ class WalksForward : public ::testing::TestWithParam<double> {};
 
 TEST_P(WalksForward, TracksSpeedWithinTenPercent) {
   const double speed = GetParam();
-  const RunSummary s = runSimulation(walking(speed, 0.0, 10.0));
+  const experiments::RunSummary s = experiments::runSimulation(walking(speed, 0.0, 10.0));
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_NEAR(s.duration_s, 10.0, 0.01);
   EXPECT_NEAR(s.mean_forward_speed_mps, speed, 0.1 * speed);
@@ -59,7 +59,7 @@ TEST_P(WalksForward, TracksSpeedWithinTenPercent) {
 INSTANTIATE_TEST_SUITE_P(Speeds, WalksForward, ::testing::Values(0.5, 1.0));
 
 TEST(ClosedLoop, TurnsAtOneRadianPerSecond) {
-  const RunSummary s = runSimulation(walking(0.0, 1.0, 10.0));
+  const experiments::RunSummary s = experiments::runSimulation(walking(0.0, 1.0, 10.0));
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_NEAR(s.mean_yaw_rate_radps, 1.0, 0.1);
   EXPECT_LT(s.max_abs_roll_rad, 0.1);
@@ -67,15 +67,15 @@ TEST(ClosedLoop, TurnsAtOneRadianPerSecond) {
 }
 
 TEST(ClosedLoop, TurnsWhileWalking) {
-  const RunSummary s = runSimulation(walking(0.5, 1.0, 10.0));
+  const experiments::RunSummary s = experiments::runSimulation(walking(0.5, 1.0, 10.0));
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_NEAR(s.mean_yaw_rate_radps, 1.0, 0.1);
   EXPECT_NEAR(s.mean_forward_speed_mps, 0.5, 0.05);
 }
 
 TEST(ClosedLoop, IsDeterministic) {
-  const RunSummary a = runSimulation(walking(1.0, 0.0, 3.0));
-  const RunSummary b = runSimulation(walking(1.0, 0.0, 3.0));
+  const experiments::RunSummary a = experiments::runSimulation(walking(1.0, 0.0, 3.0));
+  const experiments::RunSummary b = experiments::runSimulation(walking(1.0, 0.0, 3.0));
   EXPECT_EQ(a.mean_forward_speed_mps, b.mean_forward_speed_mps);
   EXPECT_EQ(a.rms_pitch_rate_radps, b.rms_pitch_rate_radps);
   EXPECT_EQ(a.max_abs_roll_rad, b.max_abs_roll_rad);
@@ -86,17 +86,17 @@ TEST(ClosedLoop, SurvivesAPushWhileWalking) {
   push.force_world = Vec3(0.0, 100.0, 0.0);  // 100 N sideways for 0.01 s (the paper's push)
   push.start = 6.0;
   push.duration = 0.01;
-  auto peakLateralSpeed = [&](bool with_push, RunSummary& summary) {
+  auto peakLateralSpeed = [&](bool with_push, experiments::RunSummary& summary) {
     RunOptions o = walking(1.0, 0.0, 6.0);
     if (with_push) o.pushes.push_back(push);
     double peak = 0.0;
-    summary = runSimulation(o, [&](const TickSample& sample) {
+    summary = experiments::runSimulation(o, [&](const TickSample& sample) {
       if (sample.time >= push.start && sample.time < push.start + 0.3)
         peak = std::max(peak, sample.truth->state.velocity_world.y());
     });
     return peak;
   };
-  RunSummary pushed, unpushed;
+  experiments::RunSummary pushed, unpushed;
   const double peak_pushed = peakLateralSpeed(true, pushed);
   const double peak_unpushed = peakLateralSpeed(false, unpushed);
   // The impulse (1 N s on 13.1 kg, 0.076 m/s) must show in the motion.
@@ -107,11 +107,11 @@ TEST(ClosedLoop, SurvivesAPushWhileWalking) {
 
 TEST(ClosedLoop, BadOptionsGiveClearErrors) {
   RunOptions o = walking(1.0, 0.0, 1.0);
-  o.controller = "no-such-mpc";
+  o.controller.name = "no-such-mpc";
   EXPECT_THROW(
       {
         try {
-          runSimulation(o);
+          experiments::runSimulation(o);
         } catch (const std::exception& e) {
           EXPECT_NE(std::string(e.what()).find("no-such-mpc"), std::string::npos);
           throw;
@@ -120,11 +120,11 @@ TEST(ClosedLoop, BadOptionsGiveClearErrors) {
       std::invalid_argument);
   o = walking(1.0, 0.0, 1.0);
   o.scene = "no-such-scene";
-  EXPECT_THROW(runSimulation(o), std::runtime_error);
+  EXPECT_THROW(experiments::runSimulation(o), std::runtime_error);
   o = walking(1.0, 0.0, -1.0);
-  EXPECT_THROW(runSimulation(o), std::runtime_error);
+  EXPECT_THROW(experiments::runSimulation(o), std::runtime_error);
   o = walking(NAN, 0.0, 1.0);
-  EXPECT_THROW(runSimulation(o), std::runtime_error);
+  EXPECT_THROW(experiments::runSimulation(o), std::runtime_error);
 }
 
 }  // namespace

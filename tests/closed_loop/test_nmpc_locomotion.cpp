@@ -9,7 +9,7 @@
 // which is the paper's result, and the last test checks that contrast too.
 #include <gtest/gtest.h>
 
-#include "quietstep/sim/simulation_run.h"
+#include "quietstep/experiments/simulation_run.h"
 
 namespace quietstep::sim {
 namespace {
@@ -18,15 +18,15 @@ constexpr double kAttitudeBound = 0.25;  // rad
 
 RunOptions slowTrot(const std::string& controller) {
   RunOptions o;
-  o.controller = controller;
-  o.config_path = "config/quiet-swing0.3.yaml";
+  o.controller.name = controller;
+  o.controller.profile = "config/quiet-swing0.3.yaml";
   o.speed = 1.2;
   o.duration = 20.0;
   o.output_dir = "";
   return o;
 }
 
-void expectBalanced(const RunSummary& s) {
+void expectBalanced(const experiments::RunSummary& s) {
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_NEAR(s.duration_s, 20.0, 0.01);
   EXPECT_LT(s.max_abs_roll_rad, kAttitudeBound);
@@ -36,7 +36,7 @@ void expectBalanced(const RunSummary& s) {
 }
 
 TEST(NmpcClosedLoop, WalksAt1_2WithSlowSteps) {
-  const RunSummary s = runSimulation(slowTrot("nmpc"));
+  const experiments::RunSummary s = experiments::runSimulation(slowTrot("nmpc"));
   expectBalanced(s);
   // As fast as possible: an update every control tick (500 Hz) in lock-step.
   EXPECT_GT(s.mpc_updates_per_s, 400.0);
@@ -45,7 +45,7 @@ TEST(NmpcClosedLoop, WalksAt1_2WithSlowSteps) {
 TEST(NmpcClosedLoop, WalksAgainstTheHandlersDrag) {
   RunOptions o = slowTrot("nmpc");
   o.drag_force = 25.0;  // backward and upward at 45 deg, at the harness point
-  expectBalanced(runSimulation(o));
+  expectBalanced(experiments::runSimulation(o));
 }
 
 TEST(NmpcClosedLoop, WalksAgainstDragAndAPush) {
@@ -53,7 +53,7 @@ TEST(NmpcClosedLoop, WalksAgainstDragAndAPush) {
   o.drag_force = 25.0;
   o.push_force = 100.0;  // sideways, 0.01 s, 10 s into the walk
   o.push_time = 10.0;
-  expectBalanced(runSimulation(o));
+  expectBalanced(experiments::runSimulation(o));
 }
 
 TEST(NmpcClosedLoop, TheFixedRateConvexMpcDoesNotManageTheSameScenario) {
@@ -62,7 +62,7 @@ TEST(NmpcClosedLoop, TheFixedRateConvexMpcDoesNotManageTheSameScenario) {
   o.drag_force = 25.0;
   o.push_force = 100.0;
   o.push_time = 10.0;
-  const RunSummary s = runSimulation(o);
+  const experiments::RunSummary s = experiments::runSimulation(o);
   EXPECT_TRUE(s.fell || s.max_abs_roll_rad > kAttitudeBound || s.max_abs_pitch_rad > kAttitudeBound);
 }
 

@@ -12,7 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "quietstep/control/mpc_factory.h"
+#include "quietstep/control/controller_factory.h"
 #include "quietstep/estimation/linear_kalman_filter.h"
 #include "quietstep/model/robot_model.h"
 #include "quietstep/robot/mujoco_robot.h"
@@ -34,7 +34,7 @@ bool isDamping(const LowCommand& cmd, double kd) {
 // newest valid state, which now grows every tick. Damping follows within the timeout.
 TEST(SafetyLayer, LostCommunicationDampsAWalkingRobotWithinTheTimeout) {
   sim::RunOptions o;
-  o.controller = "cmpc";
+  o.controller.name = "cmpc";
   o.speed = 1.0;
   o.duration = 3.0;
   o.output_dir = "";
@@ -50,7 +50,7 @@ TEST(SafetyLayer, LostCommunicationDampsAWalkingRobotWithinTheTimeout) {
     const Mode mode = session.controller().mode();
     if (mode == Mode::kStandUp && stand_up_start < 0.0) stand_up_start = t;
     if (t <= last_valid) {
-      ASSERT_FALSE(session.controller().safety().tripped()) << "t " << t << ": " << session.controller().safety().detail();
+      ASSERT_FALSE(session.controller().stats().tripped()) << "t " << t << ": " << session.controller().stats().fault_detail;
       ASSERT_EQ(session.fallReason(), "") << "t " << t;
     }
     if (mode == Mode::kDamping) {
@@ -65,8 +65,8 @@ TEST(SafetyLayer, LostCommunicationDampsAWalkingRobotWithinTheTimeout) {
   // It was walking when the link went quiet.
   ASSERT_GT(damping_time, 0.0);
   EXPECT_GT(session.truth().state.velocity_world.x(), 0.5);
-  EXPECT_EQ(session.controller().safety().fault(), control::SafetyFault::kCommLost);
-  EXPECT_NE(session.controller().safety().detail().find("comm_timeout"), std::string::npos);
+  EXPECT_EQ(session.controller().stats().fault, safety::SafetyFault::kCommLost);
+  EXPECT_NE(session.controller().stats().fault_detail.find("comm_timeout"), std::string::npos);
   // Damped on the first tick whose state age exceeds the timeout.
   EXPECT_GT(damping_time - last_valid, timeout);
   EXPECT_LE(damping_time - last_valid, timeout + dt + 1e-9);
@@ -90,7 +90,7 @@ TEST(SafetyLayer, AStartRequestedBeforeTheSensorsAreSaneWaitsForThem) {
   const control::ControllerConfig config;
   control::LocomotionController controller(config, model,
                                            std::make_unique<estimation::LinearKalmanFilter>(*model, config.kalman),
-                                           control::makeMpcRunner("cmpc", config));
+                                           control::makeMpcRunner({.name = "cmpc"}, config));
   controller.requestStart();
   const double dt = config.control_dt;
   double stand_up_start = -1.0;
@@ -104,13 +104,13 @@ TEST(SafetyLayer, AStartRequestedBeforeTheSensorsAreSaneWaitsForThem) {
       ASSERT_EQ(controller.mode(), Mode::kPassive) << "t " << s.time;
       ASSERT_FALSE(controller.sensorsVerified());
     }
-    ASSERT_FALSE(controller.safety().tripped()) << "t " << s.time << ": " << controller.safety().detail();
+    ASSERT_FALSE(controller.stats().tripped()) << "t " << s.time << ": " << controller.stats().fault_detail;
   }
   // The first sane sample is the first one at or after the fault's end; the stand-up
   // starts on the start_samples-th sane sample.
   const double first_sane = std::ceil(fault_end / dt - 1e-9) * dt;
   EXPECT_NEAR(stand_up_start, first_sane + (config.safety.start_samples - 1) * dt, 1e-9);
-  EXPECT_GT(controller.sensorCheck().count(estimation::SensorIssue::kNonFinite), 250);
+  EXPECT_GT(controller.stats().count(safety::SensorIssue::kNonFinite), 250);
   // ... and it then stood up: the trunk at standing height, level.
   EXPECT_EQ(controller.mode(), Mode::kStand);
   const robot::GroundTruth truth = robot.groundTruth();

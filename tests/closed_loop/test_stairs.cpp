@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "quietstep/sim/session.h"
-#include "quietstep/sim/simulation_run.h"
+#include "quietstep/experiments/simulation_run.h"
 #include "quietstep/sim/tick_sample.h"
 
 namespace quietstep::sim {
@@ -17,8 +17,8 @@ constexpr double kFootRadius = 0.023;
 
 RunOptions stairProfile() {
   RunOptions o;
-  o.controller = "nmpc";
-  o.config_path = "config/stairs.yaml";
+  o.controller.name = "nmpc";
+  o.controller.profile = "config/stairs.yaml";
   o.camera = true;
   o.output_dir = "";
   return o;
@@ -114,10 +114,10 @@ TEST_P(StairGuideCourse, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
   }
   o.speed = 0.6;
   o.duration = 45.0;
-  o.operator_events = {{8.0, "go"}, {28.0, "go"}};
+  o.operator_events = {{8.0, behavior::OperatorAction::kGo}, {28.0, behavior::OperatorAction::kGo}};
   const StairGeometry g = stairGeometry(o.terrain);
   bool checked_step_pause = false, checked_top_pause = false;
-  const RunSummary s = runSimulation(o, [&](const TickSample& t) {
+  const experiments::RunSummary s = experiments::runSimulation(o, [&](const TickSample& t) {
     const bool standing = t.info->mode == behavior::Mode::kStand;
     // Half a second into each pause (the feet have settled), from the simulator's contacts.
     if (t.info->stair_phase == behavior::StairPhase::kPauseAtStep && standing && t.phase_time > 7.0 &&

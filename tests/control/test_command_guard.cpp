@@ -8,9 +8,9 @@
 #include <string>
 
 #include "quietstep/common/config_reader.h"
-#include "quietstep/control/command_guard.h"
+#include "quietstep/safety/command_guard.h"
 #include "quietstep/control/locomotion_controller.h"
-#include "quietstep/control/mpc_factory.h"
+#include "quietstep/control/controller_factory.h"
 #include "quietstep/model/robot_model.h"
 #include "support/scripted_estimator.h"
 #include "support/test_paths.h"
@@ -57,7 +57,7 @@ void expectDamping(const LowCommand& cmd, double kd) {
 }
 
 TEST(CommandGuard, SdkJointLimitsAreTheTableOfGo1Md) {
-  const JointLimits l = sdkJointLimits();
+  const safety::JointLimits l = safety::sdkJointLimits();
   for (Leg leg : kAllLegs) {
     EXPECT_EQ(l.lower[jointIndex(leg, JointRole::Hip)], -1.047);
     EXPECT_EQ(l.upper[jointIndex(leg, JointRole::Hip)], 1.047);
@@ -69,8 +69,8 @@ TEST(CommandGuard, SdkJointLimitsAreTheTableOfGo1Md) {
 }
 
 TEST(CommandGuard, ClampsPositionWhereThePositionTermIsOnAndTorqueEverywhere) {
-  CommandGuard guard(SafetySettings{}, go1TorqueLimits());
-  SafetyMonitor safety(SafetySettings{});
+  safety::CommandGuard guard(safety::SafetySettings{}, go1TorqueLimits());
+  safety::SafetyMonitor safety(safety::SafetySettings{});
   LowCommand in = standCommand();
   const int fr_hip = jointIndex(Leg::FR, JointRole::Hip), fl_calf = jointIndex(Leg::FL, JointRole::Calf);
   const int rr_thigh = jointIndex(Leg::RR, JointRole::Thigh), rl_calf = jointIndex(Leg::RL, JointRole::Calf);
@@ -105,22 +105,22 @@ TEST(CommandGuard, ClampsPositionWhereThePositionTermIsOnAndTorqueEverywhere) {
 }
 
 TEST(CommandGuard, ABadCommandTripsAndBecomesDamping) {
-  const SafetySettings config;
+  const safety::SafetySettings config;
   {
-    CommandGuard guard(config, go1TorqueLimits());
-    SafetyMonitor safety(config);
+    safety::CommandGuard guard(config, go1TorqueLimits());
+    safety::SafetyMonitor safety(config);
     LowCommand in = standCommand();
     in.joints[jointIndex(Leg::RL, JointRole::Thigh)].tau_ff = kNaN;
     expectDamping(guard.limit(in, safety), config.damping_kd);
-    EXPECT_EQ(safety.fault(), SafetyFault::kBadCommand);
+    EXPECT_EQ(safety.fault(), safety::SafetyFault::kBadCommand);
     EXPECT_NE(safety.detail().find("RL thigh"), std::string::npos) << safety.detail();
     EXPECT_NE(safety.detail().find("tau_ff"), std::string::npos) << safety.detail();
     // Latched: a good command afterwards is damped too.
     expectDamping(guard.limit(standCommand(), safety), config.damping_kd);
   }
   {
-    CommandGuard guard(config, go1TorqueLimits());
-    SafetyMonitor safety(config);
+    safety::CommandGuard guard(config, go1TorqueLimits());
+    safety::SafetyMonitor safety(config);
     LowCommand in = standCommand();
     in.joints[jointIndex(Leg::FR, JointRole::Calf)].kp = -5.0;
     expectDamping(guard.limit(in, safety), config.damping_kd);
@@ -139,8 +139,8 @@ SensorData sampleWithPower(double watts) {
 }
 
 TEST(CommandGuard, PowerIsTheSumOfAbsoluteJointPowers) {
-  CommandGuard guard(SafetySettings{}, go1TorqueLimits());
-  SafetyMonitor safety(SafetySettings{});
+  safety::CommandGuard guard(safety::SafetySettings{}, go1TorqueLimits());
+  safety::SafetyMonitor safety(safety::SafetySettings{});
   SensorData s;
   for (int i = 0; i < kNumJoints; ++i) {
     s.tau_est[i] = (i % 2 ? -1.0 : 1.0) * (i + 1);
@@ -155,62 +155,62 @@ TEST(CommandGuard, PowerIsTheSumOfAbsoluteJointPowers) {
 }
 
 TEST(CommandGuard, PowerCounterTripsAfterSixNetOverLimitSamples) {
-  SafetySettings config;
+  safety::SafetySettings config;
   config.power_limit = 200.0;
-  CommandGuard guard(config, go1TorqueLimits());
-  SafetyMonitor safety(config);
+  safety::CommandGuard guard(config, go1TorqueLimits());
+  safety::SafetyMonitor safety(config);
   const SensorData over = sampleWithPower(250.0), under = sampleWithPower(150.0), at = sampleWithPower(200.0);
   // The counter climbs by one per over-limit sample and falls by one per other sample.
-  for (int k = 1; k <= kPowerTripCount; ++k) {
+  for (int k = 1; k <= safety::kPowerTripCount; ++k) {
     guard.checkPower(over, safety);
     EXPECT_EQ(guard.powerCounter(), k);
   }
   EXPECT_FALSE(safety.tripped());
   for (int k = 1; k <= 3; ++k) guard.checkPower(under, safety);
-  EXPECT_EQ(guard.powerCounter(), kPowerTripCount - 3);
+  EXPECT_EQ(guard.powerCounter(), safety::kPowerTripCount - 3);
   guard.checkPower(at, safety);  // exactly at the limit is not over it
-  EXPECT_EQ(guard.powerCounter(), kPowerTripCount - 4);
+  EXPECT_EQ(guard.powerCounter(), safety::kPowerTripCount - 4);
   for (int k = 0; k < 10; ++k) guard.checkPower(under, safety);
   EXPECT_EQ(guard.powerCounter(), 0);  // floor at zero
   EXPECT_FALSE(safety.tripped());
   // From zero: 5 over-limit samples are tolerated, the 6th trips.
-  for (int k = 0; k < kPowerTripCount; ++k) guard.checkPower(over, safety);
+  for (int k = 0; k < safety::kPowerTripCount; ++k) guard.checkPower(over, safety);
   EXPECT_FALSE(safety.tripped());
   guard.checkPower(over, safety);
   EXPECT_TRUE(safety.tripped());
-  EXPECT_EQ(safety.fault(), SafetyFault::kPowerLimit);
+  EXPECT_EQ(safety.fault(), safety::SafetyFault::kPowerLimit);
   EXPECT_NE(safety.detail().find("safety.power_limit"), std::string::npos) << safety.detail();
   expectDamping(guard.limit(standCommand(), safety), config.damping_kd);
 }
 
 TEST(CommandGuard, WatchdogTripsPastTheTimeout) {
-  SafetySettings config;
+  safety::SafetySettings config;
   config.comm_timeout = 0.02;
   {
-    CommandGuard guard(config, go1TorqueLimits());
-    SafetyMonitor safety(config);
+    safety::CommandGuard guard(config, go1TorqueLimits());
+    safety::SafetyMonitor safety(config);
     for (double age : {0.0, 0.002, 0.0199, 0.02}) guard.checkCommunication(age, safety);
     EXPECT_FALSE(safety.tripped());
     guard.checkCommunication(0.0201, safety);
-    EXPECT_EQ(safety.fault(), SafetyFault::kCommLost);
+    EXPECT_EQ(safety.fault(), safety::SafetyFault::kCommLost);
     EXPECT_NE(safety.detail().find("comm_timeout"), std::string::npos) << safety.detail();
   }
   {
-    CommandGuard guard(config, go1TorqueLimits());
-    SafetyMonitor safety(config);
+    safety::CommandGuard guard(config, go1TorqueLimits());
+    safety::SafetyMonitor safety(config);
     guard.checkCommunication(kNaN, safety);
-    EXPECT_EQ(safety.fault(), SafetyFault::kCommLost);
+    EXPECT_EQ(safety.fault(), safety::SafetyFault::kCommLost);
   }
 }
 
 TEST(CommandGuard, StanceFeetOutsideTheHeightBandTrip) {
-  SafetySettings config;
+  safety::SafetySettings config;
   config.max_foot_height_spread = 0.25;
   std::array<Vec3, kNumLegs> feet{Vec3(0.2, -0.15, 0.02), Vec3(0.2, 0.15, 0.02), Vec3(-0.2, -0.15, 0.02),
                                   Vec3(-0.2, 0.15, 0.02)};
   std::array<bool, kNumLegs> stance{true, true, true, true};
-  CommandGuard guard(config, go1TorqueLimits());
-  SafetyMonitor safety(config);
+  safety::CommandGuard guard(config, go1TorqueLimits());
+  safety::SafetyMonitor safety(config);
   feet[legIndex(Leg::RL)].z() = 0.02 + 0.2;  // a step up: fine
   guard.checkFootHeights(feet, stance, safety);
   EXPECT_FALSE(safety.tripped());
@@ -220,7 +220,7 @@ TEST(CommandGuard, StanceFeetOutsideTheHeightBandTrip) {
   EXPECT_FALSE(safety.tripped());
   stance[legIndex(Leg::FR)] = true;  // the same foot in stance: 0.5 m below RL
   guard.checkFootHeights(feet, stance, safety);
-  EXPECT_EQ(safety.fault(), SafetyFault::kFootHeight);
+  EXPECT_EQ(safety.fault(), safety::SafetyFault::kFootHeight);
   EXPECT_NE(safety.detail().find("FR stance foot 0.5 m below RL"), std::string::npos) << safety.detail();
 }
 
@@ -238,9 +238,9 @@ SensorData lyingSample(double t) {
 }
 
 TEST(CommandGuard, StartGateNeedsConsecutiveSaneSamples) {
-  SafetySettings config;
+  safety::SafetySettings config;
   config.start_samples = 4;
-  CommandGuard guard(config, go1TorqueLimits());
+  safety::CommandGuard guard(config, go1TorqueLimits());
   EXPECT_FALSE(guard.sensorsVerified());
   for (int k = 0; k < 3; ++k) guard.checkStartSample(lyingSample(0.002 * k), true);
   EXPECT_FALSE(guard.sensorsVerified());
@@ -262,9 +262,9 @@ TEST(CommandGuard, StartGateNeedsConsecutiveSaneSamples) {
 }
 
 TEST(CommandGuard, StartGateNamesWhatIsNotSane) {
-  const SafetySettings config;
+  const safety::SafetySettings config;
   auto problemWith = [&](const SensorData& s) {
-    CommandGuard guard(config, go1TorqueLimits());
+    safety::CommandGuard guard(config, go1TorqueLimits());
     guard.checkStartSample(s, true);
     EXPECT_FALSE(guard.sensorsVerified());
     return guard.startDetail();
@@ -284,7 +284,7 @@ TEST(CommandGuard, StartGateNamesWhatIsNotSane) {
   // Standing, slightly tilted within the limit: sane.
   s = lyingSample(0.0);
   s.imu_orientation = Quat(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
-  CommandGuard guard(config, go1TorqueLimits());
+  safety::CommandGuard guard(config, go1TorqueLimits());
   guard.checkStartSample(s, true);
   EXPECT_EQ(guard.startDetail().find("tilted"), std::string::npos) << guard.startDetail();
 }
@@ -311,7 +311,7 @@ TEST(CommandGuard, SafetyKeysAreReadAndValidated) {
       EXPECT_NE(std::string(e.what()).find("safety." + key), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW(CommandGuard(SafetySettings{}, Vec12::Zero()), std::invalid_argument);
+  EXPECT_THROW(safety::CommandGuard(safety::SafetySettings{}, Vec12::Zero()), std::invalid_argument);
 }
 
 // The controller with a scripted state estimate (the sensor samples drive the guard).
@@ -327,7 +327,7 @@ class GuardedController : public ::testing::Test {
     state_.position_world = Vec3(0, 0, 0.3);
     auto model = std::make_shared<model::RobotModel>(test::go1Model());
     controller_ = std::make_unique<LocomotionController>(config_, model, std::make_unique<ScriptedEstimator>(&state_),
-                                                         makeMpcRunner("cmpc", config_));
+                                                         makeMpcRunner({.name = "cmpc"}, config_));
   }
   // A still, lying robot whose IMU never repeats a reading bit for bit; `tilt` about x.
   SensorData sample(double tilt = 0.0) const {
@@ -352,7 +352,7 @@ TEST_F(GuardedController, AStartRequestWaitsForSaneSensors) {
   for (int k = 0; k < 200; ++k) tick(1.4);  // lying on its side
   EXPECT_EQ(controller_->mode(), behavior::Mode::kPassive);
   EXPECT_FALSE(controller_->sensorsVerified());
-  EXPECT_FALSE(controller_->safety().tripped());  // waiting is not a fault
+  EXPECT_FALSE(controller_->stats().tripped());  // waiting is not a fault
   // Put back on its belly: the stand-up starts on the start_samples-th sane sample.
   for (int k = 1; k < config_.safety.start_samples; ++k) {
     tick();
@@ -387,9 +387,9 @@ TEST_F(GuardedController, EStopIsATripWithItsCause) {
   controller_->eStop("command socket: e-stop");
   const LowCommand cmd = tick();
   EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);
-  EXPECT_EQ(controller_->safety().fault(), SafetyFault::kEStop);
-  EXPECT_EQ(controller_->safety().detail(), "command socket: e-stop");
-  EXPECT_EQ(controller_->info().fault, SafetyFault::kEStop);
+  EXPECT_EQ(controller_->stats().fault, safety::SafetyFault::kEStop);
+  EXPECT_EQ(controller_->stats().fault_detail, "command socket: e-stop");
+  EXPECT_EQ(controller_->info().fault, safety::SafetyFault::kEStop);
   expectDamping(cmd, config_.safety.damping_kd);
 }
 
@@ -402,12 +402,12 @@ TEST_F(GuardedController, StaleRobotStateDampsPastTheTimeout) {
   ASSERT_EQ(controller_->mode(), behavior::Mode::kStandUp);
   // The robot stops answering: the same age grows each tick.
   double age = 0.0;
-  while (!controller_->safety().tripped() && age < 1.0) {
+  while (!controller_->stats().tripped() && age < 1.0) {
     age += 0.002;
     controller_->reportCommunication(age);
     tick();
   }
-  EXPECT_EQ(controller_->safety().fault(), SafetyFault::kCommLost);
+  EXPECT_EQ(controller_->stats().fault, safety::SafetyFault::kCommLost);
   EXPECT_GT(age, config_.safety.comm_timeout);
   EXPECT_LE(age, config_.safety.comm_timeout + 0.002 + 1e-12);
   EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "quietstep/control/locomotion_controller.h"
-#include "quietstep/control/mpc_factory.h"
+#include "quietstep/control/controller_factory.h"
 #include "quietstep/model/robot_model.h"
 #include "support/scripted_estimator.h"
 #include "support/test_paths.h"
@@ -34,56 +34,56 @@ SensorData plausibleSample(double t) {
 }
 
 TEST(SafetyMonitor, TripsOnTiltHeightAndNonFiniteState) {
-  SafetySettings config;
+  safety::SafetySettings config;
   {
-    SafetyMonitor m(config);
-    EXPECT_EQ(m.checkState(standingState(0.3), 0.3, true), SafetyFault::kNone);
+    safety::SafetyMonitor m(config);
+    EXPECT_EQ(m.checkState(standingState(0.3), 0.3, true), safety::SafetyFault::kNone);
     RobotState s = standingState(0.3);
     s.orientation = Quat(Eigen::AngleAxisd(config.max_roll + 0.05, Vec3::UnitX()));
-    EXPECT_EQ(m.checkState(s, 0.3, true), SafetyFault::kRollLimit);
+    EXPECT_EQ(m.checkState(s, 0.3, true), safety::SafetyFault::kRollLimit);
     EXPECT_TRUE(m.tripped());
     EXPECT_NE(m.detail().find("roll"), std::string::npos);
     // Latched: a good state afterwards does not clear it.
-    EXPECT_EQ(m.checkState(standingState(0.3), 0.3, true), SafetyFault::kRollLimit);
+    EXPECT_EQ(m.checkState(standingState(0.3), 0.3, true), safety::SafetyFault::kRollLimit);
   }
   {
-    SafetyMonitor m(config);
+    safety::SafetyMonitor m(config);
     RobotState s = standingState(0.3);
     s.orientation = Quat(Eigen::AngleAxisd(-(config.max_pitch + 0.05), Vec3::UnitY()));
-    EXPECT_EQ(m.checkState(s, 0.3, true), SafetyFault::kPitchLimit);
+    EXPECT_EQ(m.checkState(s, 0.3, true), safety::SafetyFault::kPitchLimit);
   }
   {
-    SafetyMonitor m(config);
-    EXPECT_EQ(m.checkState(standingState(0.3), config.min_height - 0.01, true), SafetyFault::kLowHeight);
+    safety::SafetyMonitor m(config);
+    EXPECT_EQ(m.checkState(standingState(0.3), config.min_height - 0.01, true), safety::SafetyFault::kLowHeight);
   }
   {
-    SafetyMonitor m(config);
+    safety::SafetyMonitor m(config);
     // Posture is not checked while lying or standing up, but non-finite values always are.
     RobotState s = standingState(0.1);
     s.orientation = Quat(Eigen::AngleAxisd(1.2, Vec3::UnitX()));
-    EXPECT_EQ(m.checkState(s, 0.05, false), SafetyFault::kNone);
+    EXPECT_EQ(m.checkState(s, 0.05, false), safety::SafetyFault::kNone);
     s.qd[4] = NAN;
-    EXPECT_EQ(m.checkState(s, 0.05, false), SafetyFault::kNonFiniteState);
+    EXPECT_EQ(m.checkState(s, 0.05, false), safety::SafetyFault::kNonFiniteState);
   }
 }
 
 TEST(SafetyMonitor, RejectedSamplesTripOnlyPastTheLimit) {
-  SafetySettings config;
+  safety::SafetySettings config;
   config.max_rejected_samples = 4;
-  SafetyMonitor m(config);
-  for (int n = 0; n <= 4; ++n) EXPECT_EQ(m.reportRejectedSamples(n, "x"), SafetyFault::kNone);
-  EXPECT_EQ(m.reportRejectedSamples(5, "gyro NaN"), SafetyFault::kSensorFault);
+  safety::SafetyMonitor m(config);
+  for (int n = 0; n <= 4; ++n) EXPECT_EQ(m.reportRejectedSamples(n, "x"), safety::SafetyFault::kNone);
+  EXPECT_EQ(m.reportRejectedSamples(5, "gyro NaN"), safety::SafetyFault::kSensorFault);
   EXPECT_NE(m.detail().find("gyro NaN"), std::string::npos) << m.detail();
 }
 
 TEST(SafetyMonitor, WbcFailuresTripOnlyPastTheLimit) {
-  SafetySettings config;
+  safety::SafetySettings config;
   config.max_wbc_failures = 3;
-  SafetyMonitor m(config);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(m.reportWbc(false), SafetyFault::kNone);
-  EXPECT_EQ(m.reportWbc(true), SafetyFault::kNone);  // a success resets the count
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(m.reportWbc(false), SafetyFault::kNone);
-  EXPECT_EQ(m.reportWbc(false), SafetyFault::kWbcFailure);
+  safety::SafetyMonitor m(config);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(m.reportWbc(false), safety::SafetyFault::kNone);
+  EXPECT_EQ(m.reportWbc(true), safety::SafetyFault::kNone);  // a success resets the count
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(m.reportWbc(false), safety::SafetyFault::kNone);
+  EXPECT_EQ(m.reportWbc(false), safety::SafetyFault::kWbcFailure);
 }
 
 using testing_support::ScriptedEstimator;
@@ -95,7 +95,7 @@ class ControllerSafety : public ::testing::Test {
     auto model = std::make_shared<model::RobotModel>(test::go1Model());
     ControllerConfig config;
     controller_ = std::make_unique<LocomotionController>(config, model, std::make_unique<ScriptedEstimator>(&state_),
-                                                         makeMpcRunner("cmpc", config));
+                                                         makeMpcRunner({.name = "cmpc"}, config));
     controller_->requestStart();
   }
   LowCommand tickUntil(double t_end) {
@@ -130,7 +130,7 @@ TEST_F(ControllerSafety, StandsThenDampsOnNonFiniteState) {
   state_.velocity_world.x() = NAN;
   cmd = tickUntil(2.2);
   EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);
-  EXPECT_EQ(controller_->safety().fault(), SafetyFault::kNonFiniteState);
+  EXPECT_EQ(controller_->stats().fault, safety::SafetyFault::kNonFiniteState);
   expectDamping(cmd, ControllerConfig{}.safety.damping_kd);
 }
 
@@ -140,7 +140,7 @@ TEST_F(ControllerSafety, DampsWhenTiltedBeyondTheLimit) {
   state_.orientation = Quat(Eigen::AngleAxisd(0.9, Vec3::UnitX()));
   const LowCommand cmd = tickUntil(2.1);
   EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);
-  EXPECT_EQ(controller_->safety().fault(), SafetyFault::kRollLimit);
+  EXPECT_EQ(controller_->stats().fault, safety::SafetyFault::kRollLimit);
   expectDamping(cmd, ControllerConfig{}.safety.damping_kd);
 }
 
@@ -154,13 +154,13 @@ TEST_F(ControllerSafety, AShortSensorGlitchIsRejectedAndHeld) {
     SensorData bad = plausibleSample(t_);
     bad.imu_gyro_body.y() = NAN;
     const LowCommand cmd = controller_->tick(bad);
-    EXPECT_EQ(controller_->info().sensor_issue, estimation::SensorIssue::kNonFinite);
+    EXPECT_EQ(controller_->info().sensor_issue, safety::SensorIssue::kNonFinite);
     for (const JointCommand& j : cmd.joints) EXPECT_TRUE(std::isfinite(j.tau_ff));
   }
   tickUntil(t_ + 0.1);
   EXPECT_EQ(controller_->mode(), behavior::Mode::kStand);
-  EXPECT_EQ(controller_->sensorCheck().count(estimation::SensorIssue::kNonFinite), limit);
-  EXPECT_EQ(controller_->sensorCheck().consecutiveRejected(), 0);
+  EXPECT_EQ(controller_->stats().count(safety::SensorIssue::kNonFinite), limit);
+  EXPECT_EQ(controller_->stats().consecutive_rejections, 0);
 }
 
 // Past the limit of consecutive rejected samples the robot is damped, with the cause.
@@ -174,8 +174,8 @@ TEST_F(ControllerSafety, PersistentBadSensorDataDamps) {
     cmd = controller_->tick(bad);
   }
   EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);
-  EXPECT_EQ(controller_->safety().fault(), SafetyFault::kSensorFault);
-  EXPECT_NE(controller_->safety().detail().find("FL calf"), std::string::npos) << controller_->safety().detail();
+  EXPECT_EQ(controller_->stats().fault, safety::SafetyFault::kSensorFault);
+  EXPECT_NE(controller_->stats().fault_detail.find("FL calf"), std::string::npos) << controller_->stats().fault_detail;
   expectDamping(cmd, ControllerConfig{}.safety.damping_kd);
 }
 
@@ -184,8 +184,8 @@ TEST_F(ControllerSafety, EStopDamps) {
   controller_->eStop();
   const LowCommand cmd = tickUntil(1.1);
   EXPECT_EQ(controller_->mode(), behavior::Mode::kDamping);
-  EXPECT_EQ(controller_->safety().fault(), SafetyFault::kEStop);  // logged as a trip, with its cause
-  EXPECT_EQ(controller_->safety().detail(), "operator e-stop");
+  EXPECT_EQ(controller_->stats().fault, safety::SafetyFault::kEStop);  // logged as a trip, with its cause
+  EXPECT_EQ(controller_->stats().fault_detail, "operator e-stop");
   expectDamping(cmd, ControllerConfig{}.safety.damping_kd);
 }
 
@@ -246,7 +246,7 @@ TEST(ControllerMpcFailure, FailedSolvesNeverReachTheRobotAndEndInDamping) {
   }
   EXPECT_GT(runner_view->failures(), 100);
   EXPECT_EQ(controller.mode(), behavior::Mode::kDamping);
-  EXPECT_EQ(controller.safety().fault(), SafetyFault::kMpcFailure);
+  EXPECT_EQ(controller.stats().fault, safety::SafetyFault::kMpcFailure);
   // Damping came when the last good plan expired: about 0.5 s after the last good update.
   EXPECT_NEAR(t - stand_start, 10 * 0.002 + 0.5, 0.05);
   EXPECT_GT(forces_at_last_good.norm(), 50.0);

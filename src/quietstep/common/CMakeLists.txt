@@ -2,6 +2,8 @@ add_library(qs_common
   so3.cpp
   config_reader.cpp
   settings.cpp
+  statistics.cpp
+  text_format.cpp
   paths.cpp
   robot_io.cpp
   realtime_loop.cpp

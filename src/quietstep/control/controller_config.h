@@ -10,12 +10,12 @@
 #include "quietstep/behavior/stair_guide.h"
 #include "quietstep/behavior/velocity_command.h"
 #include "quietstep/common/settings.h"
-#include "quietstep/control/footstep_planner.h"
+#include "quietstep/planning/footstep_planner.h"
 #include "quietstep/control/joint_gains.h"
-#include "quietstep/control/safety_settings.h"
+#include "quietstep/safety/safety_settings.h"
 #include "quietstep/control/stand_up.h"
 #include "quietstep/estimation/linear_kalman_filter.h"
-#include "quietstep/estimation/sensor_check.h"
+#include "quietstep/safety/sensor_check.h"
 #include "quietstep/gait/gait_schedule.h"
 #include "quietstep/mpc/convex_mpc.h"
 #include "quietstep/mpc/mpc_settings.h"
@@ -58,7 +58,7 @@ struct ControllerConfig {
   gait::GaitSettings gait;
   planning::SwingSettings swing;
   planning::FootholdSettings foothold;
-  ContactDetectionSettings contact_detection;
+  planning::ContactDetectionSettings contact_detection;
   mpc::MpcSettings mpc;
   mpc::ConvexMpcSettings cmpc;  // cmpc-fixed and cmpc-fast
   mpc::NmpcSettings nmpc;
@@ -67,8 +67,8 @@ struct ControllerConfig {
   JointGains swing_gains;
   TerrainSettings terrain;
   StandUpSettings stand_up;
-  SafetySettings safety;
-  estimation::SensorCheckSettings sensor_check;
+  safety::SafetySettings safety;
+  safety::SensorCheckSettings sensor_check;
   estimation::KalmanFilterSettings kalman;  // the state estimator (estimation/linear_kalman_filter.h)
   behavior::VelocityLimits command_limits;
 };

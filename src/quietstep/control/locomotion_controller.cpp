@@ -70,7 +70,7 @@ LocomotionController::LocomotionController(ControllerConfig config, std::shared_
 
   mass_ = model_->totalMass();
   model_->compositeAtPose(stand_up_.standPose(), com_offset_body_, inertia_body_);
-  footsteps_ = std::make_unique<FootstepPlanner>(gait::GaitSchedule::stand(), config_.swing,
+  footsteps_ = std::make_unique<planning::FootstepPlanner>(gait::GaitSchedule::stand(), config_.swing,
                                                  makeFootholdPlanner(*model_, config_.foothold),
                                                  config_.contact_detection, model_->legGeometry(Leg::FR).foot_radius);
   last_command_ = LowCommand::damping(config_.safety.damping_kd);
@@ -100,6 +100,37 @@ behavior::StairPhase LocomotionController::stairPhase() const {
 
 LocomotionController::~LocomotionController() = default;
 
+ControllerStats LocomotionController::stats() const {
+  ControllerStats s;
+  s.mode = fsm_.mode();
+  s.fault = safety_.fault();
+  s.fault_detail = safety_.detail();
+  s.sensors_verified = guard_.sensorsVerified();
+  s.start_detail = guard_.startDetail();
+  s.sensor_rejections = sensor_check_.totalRejected();
+  s.consecutive_rejections = sensor_check_.consecutiveRejected();
+  for (int i = 0; i < safety::kNumSensorIssues; ++i) s.sensor_issues[i] = sensor_check_.count(static_cast<safety::SensorIssue>(i));
+  s.mpc_updates = mpc_runner_->updates();
+  s.mpc_failures = mpc_runner_->failures();
+  s.mpc_thread_error = mpc_runner_->threadError();
+  return s;
+}
+
+std::vector<double> LocomotionController::mpcSolveTimes() const { return mpc_runner_->solveTimes(); }
+
+bool LocomotionController::handle(const behavior::OperatorCommand& command) {
+  switch (command.action) {
+    case behavior::OperatorAction::kStart: requestStart(); return true;
+    case behavior::OperatorAction::kGo: operatorGo(); return true;
+    case behavior::OperatorAction::kStop: operatorStop(); return true;
+    case behavior::OperatorAction::kEStop: eStop(); return true;
+    case behavior::OperatorAction::kSpeed: setVelocityTarget(command.velocity); return true;
+    case behavior::OperatorAction::kStatus:
+    case behavior::OperatorAction::kQuit: return false;
+  }
+  return false;
+}
+
 std::array<Vec3, kNumLegs> LocomotionController::feetWorld() const {
   std::array<Vec3, kNumLegs> feet;
   for (Leg leg : kAllLegs) feet[legIndex(leg)] = model_->footPosition(leg);
@@ -123,15 +154,15 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
     if (terrain_ != nullptr) expectation.ground_height[legIndex(leg)] = footsteps_->groundHeight(leg);
   }
   // A rejected sample never reaches the estimator: the last estimate is held.
-  const estimation::SensorIssue issue = sensor_check_.check(sensors);
-  if (issue == estimation::SensorIssue::kNone) {
+  const safety::SensorIssue issue = sensor_check_.check(sensors);
+  if (issue == safety::SensorIssue::kNone) {
     estimator_->update(sensors, expectation);
     foot_force_ = sensors.foot_force;
   }
   // The stand-up waits for sane sensors (command_guard.h, start gate); a tick without a new sample
   // (a lost packet on the robot) neither counts nor restarts the count.
-  if (fsm_.mode() == behavior::Mode::kPassive && issue != estimation::SensorIssue::kNoNewData)
-    guard_.checkStartSample(sensors, issue == estimation::SensorIssue::kNone, sensor_check_.lastDetail());
+  if (fsm_.mode() == behavior::Mode::kPassive && issue != safety::SensorIssue::kNoNewData)
+    guard_.checkStartSample(sensors, issue == safety::SensorIssue::kNone, sensor_check_.lastDetail());
   const RobotState& state = estimator_->state();
   if (state.position_world.allFinite() && state.orientation.coeffs().allFinite() && state.q.allFinite() &&
       state.qd.allFinite())
@@ -157,7 +188,7 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
   in.walk_requested = walkWanted();
   in.stop_requested = !walkWanted();
   in.feet_settled = footsteps_->halted();
-  if (estop_) safety_.trip(SafetyFault::kEStop, estop_cause_);
+  if (estop_) safety_.trip(safety::SafetyFault::kEStop, estop_cause_);
   in.fault = safety_.tripped() || estop_;
   if (fsm_.update(t, in)) onModeEntered(t, state);
 
@@ -169,7 +200,7 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
     case behavior::Mode::kWalk: cmd = locomotionTick(t, state); break;
     case behavior::Mode::kDamping: cmd = LowCommand::damping(config_.safety.damping_kd); break;
   }
-  cmd = guarded(cmd, sensors, issue == estimation::SensorIssue::kNone);
+  cmd = guarded(cmd, sensors, issue == safety::SensorIssue::kNone);
   info_.mode = fsm_.mode();
   info_.fault = safety_.fault();
   last_command_ = cmd;
@@ -267,8 +298,8 @@ void LocomotionController::followTerrain() {
   desired_pitch_ += alpha * (pitch - desired_pitch_);
 }
 
-BodyMotion LocomotionController::bodyMotion(const RobotState& state) const {
-  BodyMotion body;
+planning::BodyMotion LocomotionController::bodyMotion(const RobotState& state) const {
+  planning::BodyMotion body;
   body.position_world = state.position_world;
   const Vec3 rpy = so3::rollPitchYaw(state.rotation());
   body.yaw = rpy.z();
@@ -295,7 +326,7 @@ void LocomotionController::updateDesiredBody(const RobotState& state) {
   desired_yaw_ = wrapAngle(yaw + std::clamp(wrapAngle(desired_yaw_ - yaw), -kMaxYawLead, kMaxYawLead));
 }
 
-void LocomotionController::updateMpc(double t, const RobotState& state, const BodyMotion& body) {
+void LocomotionController::updateMpc(double t, const RobotState& state, const planning::BodyMotion& body) {
   MpcProblemInputs in;
   in.time = t;
   in.horizon = config_.mpc.horizon;
@@ -329,7 +360,7 @@ LowCommand LocomotionController::locomotionTick(double t, const RobotState& stat
   if (stopping) slowDownToHalt();
   info_.command = command_filter_.current();
   updateDesiredBody(state);
-  const BodyMotion body = bodyMotion(state);
+  const planning::BodyMotion body = bodyMotion(state);
   if (map_terrain_) map_terrain_->setTravelDirection(so3::rotationZ(desired_yaw_) * Vec3(target.vx, target.vy, 0.0));
   footsteps_->update(t, feetWorld(), foot_force_, body);
   info_.planned_stance = footsteps_->stance();
@@ -367,7 +398,7 @@ LowCommand LocomotionController::wholeBodyCommand(const RobotState& state, const
   pos.velocity_world = so3::rotationZ(desired_yaw_) * Vec3(c.vx, c.vy, 0.0);
   tasks.push_back(wbc::bodyPositionTask(state, pos, config_.wbic.body));
   for (Leg leg : kAllLegs) {
-    const LegTarget& target = footsteps_->target(leg);
+    const planning::LegTarget& target = footsteps_->target(leg);
     info_.foot_target_world[legIndex(leg)] = target.position_world;
     info_.foot_touchdown_world[legIndex(leg)] = target.touchdown_world;
     if (target.stance) continue;

@@ -8,16 +8,17 @@
 #include <string>
 
 #include "quietstep/behavior/behavior_fsm.h"
+#include "quietstep/behavior/operator_command.h"
 #include "quietstep/behavior/velocity_command.h"
 #include "quietstep/common/robot_io.h"
-#include "quietstep/control/command_guard.h"
+#include "quietstep/safety/command_guard.h"
 #include "quietstep/control/controller_config.h"
-#include "quietstep/control/footstep_planner.h"
+#include "quietstep/planning/footstep_planner.h"
 #include "quietstep/control/map_terrain.h"
 #include "quietstep/behavior/stair_guide.h"
-#include "quietstep/control/safety_monitor.h"
+#include "quietstep/safety/safety_monitor.h"
 #include "quietstep/control/stand_up.h"
-#include "quietstep/estimation/sensor_check.h"
+#include "quietstep/safety/sensor_check.h"
 #include "quietstep/estimation/state_estimator.h"
 #include "quietstep/mpc/mpc_runner.h"
 #include "quietstep/wbc/wbic.h"
@@ -44,11 +45,29 @@ struct TickInfo {
   int mpc_qp_iterations = 0;
   double wbc_time_s = 0.0;
   bool wbc_ok = true;
-  SafetyFault fault = SafetyFault::kNone;
-  estimation::SensorIssue sensor_issue = estimation::SensorIssue::kNone;  // of this tick's sample
+  safety::SafetyFault fault = safety::SafetyFault::kNone;
+  safety::SensorIssue sensor_issue = safety::SensorIssue::kNone;  // of this tick's sample
   behavior::StairPhase stair_phase = behavior::StairPhase::kWalking;
   std::array<double, kNumLegs> ground_height{};  // m, under each foot as the planner sees it
   double desired_pitch = 0.0;                    // rad, the body pitch reference (terrain)
+};
+
+// What the controller reports about itself (summaries, the operator, tests): its mode, the safety
+// layer's state, the sensor check's counts and the MPC's.
+struct ControllerStats {
+  behavior::Mode mode = behavior::Mode::kPassive;
+  safety::SafetyFault fault = safety::SafetyFault::kNone;  // the first trip (kNone: not tripped)
+  std::string fault_detail;                                // its cause
+  bool sensors_verified = false;  // the start gate has seen safety.start_samples sane samples
+  std::string start_detail;       // why the start gate still waits ("" once verified)
+  long sensor_rejections = 0;     // samples the sensor check rejected, in all
+  int consecutive_rejections = 0; // ... in a row, up to the last sample
+  std::array<long, safety::kNumSensorIssues> sensor_issues{};  // per safety::SensorIssue
+  int mpc_updates = 0, mpc_failures = 0;
+  std::string mpc_thread_error;   // "" unless the real-time MPC thread got no priority or CPU
+
+  bool tripped() const { return fault != safety::SafetyFault::kNone; }
+  long count(safety::SensorIssue issue) const { return sensor_issues[static_cast<int>(issue)]; }
 };
 
 class LocomotionController {
@@ -76,6 +95,9 @@ class LocomotionController {
     estop_ = true;
     estop_cause_ = std::move(cause);
   }
+  // The one dispatch of the operator's commands (behavior/operator_command.h) to the above: start,
+  // go, stop, e-stop, speed. Returns false for those a front end answers itself (status, quit).
+  bool handle(const behavior::OperatorCommand& command);
   // The hardware loop, every tick before tick(): the age (s) of the newest valid robot state.
   // Older than safety.comm_timeout -> the safety monitor trips (comm_lost) and the robot is damped.
   void reportCommunication(double state_age_s) { guard_.checkCommunication(state_age_s, safety_); }
@@ -92,23 +114,22 @@ class LocomotionController {
   behavior::Mode mode() const { return fsm_.mode(); }
   const TickInfo& info() const { return info_; }
   const RobotState& estimatedState() const { return estimator_->state(); }
-  const SafetyMonitor& safety() const { return safety_; }
-  const CommandGuard& commandGuard() const { return guard_; }
-  const estimation::SensorCheck& sensorCheck() const { return sensor_check_; }
-  const mpc::MpcRunner& mpcRunner() const { return *mpc_runner_; }
   const ControllerConfig& config() const { return config_; }
+  ControllerStats stats() const;
+  // s, the compute time of every MPC update so far (a copy: for the end of a run).
+  std::vector<double> mpcSolveTimes() const;
 
  private:
   void onModeEntered(double t, const RobotState& state);
   LowCommand locomotionTick(double t, const RobotState& state);
-  BodyMotion bodyMotion(const RobotState& state) const;
+  planning::BodyMotion bodyMotion(const RobotState& state) const;
   void updateDesiredBody(const RobotState& state);
   void followTerrain();
   void updateStairGuide(const RobotState& state);
   bool walkWanted() const;
   Leg foremostFrontLeg(const RobotState& state) const;
   void slowDownToHalt();
-  void updateMpc(double t, const RobotState& state, const BodyMotion& body);
+  void updateMpc(double t, const RobotState& state, const planning::BodyMotion& body);
   LowCommand wholeBodyCommand(const RobotState& state, const Vec12& forces_mpc);
   std::array<Vec3, kNumLegs> feetWorld() const;
   double heightAboveFeet(const RobotState& state) const;
@@ -120,11 +141,11 @@ class LocomotionController {
   std::unique_ptr<mpc::MpcRunner> mpc_runner_;
   behavior::BehaviorFsm fsm_;
   behavior::VelocityCommandFilter command_filter_;
-  SafetyMonitor safety_;
+  safety::SafetyMonitor safety_;
   StandUp stand_up_;
-  estimation::SensorCheck sensor_check_;
-  CommandGuard guard_;
-  std::unique_ptr<FootstepPlanner> footsteps_;
+  safety::SensorCheck sensor_check_;
+  safety::CommandGuard guard_;
+  std::unique_ptr<planning::FootstepPlanner> footsteps_;
   wbc::Wbic wbic_;
 
   // Single-rigid-body parameters, from the model at the stand pose.
@@ -138,7 +159,7 @@ class LocomotionController {
   double desired_pitch_ = 0.0;  // rad, follows the terrain under the feet (0 on flat ground)
   double ground_height_ = 0.0;  // m, under the body (the feet's mean ground on terrain)
   std::unique_ptr<MapTerrain> map_terrain_;    // when perception is on
-  const FootholdTerrain* terrain_ = nullptr;   // = map_terrain_, as the planners see it
+  const planning::FootholdTerrain* terrain_ = nullptr;   // = map_terrain_, as the planners see it
   std::unique_ptr<behavior::StairGuide> stair_guide_;
   behavior::StairDecision stair_decision_;
   bool go_event_ = false;

@@ -5,14 +5,14 @@
 #include <optional>
 #include <vector>
 
-#include "quietstep/control/footstep_planner.h"
+#include "quietstep/planning/footstep_planner.h"
 #include "quietstep/perception/elevation_map.h"
 #include "quietstep/perception/foothold_search.h"
 #include "quietstep/perception/point_cloud.h"
 
 namespace quietstep::control {
 
-class MapTerrain final : public FootholdTerrain {
+class MapTerrain final : public planning::FootholdTerrain {
  public:
   MapTerrain(perception::ElevationMapSettings map, perception::FootholdSearchSettings search);
 

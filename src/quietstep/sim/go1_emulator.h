@@ -158,4 +158,8 @@ class Go1Emulator {
   std::atomic<bool> stop_requested_{false};
 };
 
+// The start line and the end-of-run report of `quietstep emulate-go1`.
+std::string emulatorBanner(const Go1EmulatorConfig& config, std::uint16_t port);
+std::string emulatorReportText(const Go1EmulatorSummary& summary, const Go1EmulatorConfig& config);
+
 }  // namespace quietstep::sim

@@ -25,7 +25,7 @@ void runLive(const RunOptions& options) {
            std::string(behavior::toString(session.controller().stairPhase())) +
            (reason.empty() ? "" : "\nFELL: " + reason);
   };
-  hooks.go = [&] { session.controller().operatorGo(); };
+  hooks.go = [&] { session.controller().handle({behavior::OperatorAction::kGo, {}}); };
   viewer.run(hooks);
 }
 

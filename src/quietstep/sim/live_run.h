@@ -1,7 +1,7 @@
 #pragma once
 // `quietstep view`: the same simulated run in a live MuJoCo window (GLFW), in real time,
 // with the velocity command from the keyboard (viz/live_viewer.h lists the keys).
-#include "quietstep/sim/simulation_run.h"
+#include "quietstep/sim/run_options.h"
 
 namespace quietstep::sim {
 

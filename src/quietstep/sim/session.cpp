@@ -11,8 +11,6 @@
 
 #include "quietstep/common/paths.h"
 #include "quietstep/common/so3.h"
-#include "quietstep/control/mpc_factory.h"
-#include "quietstep/model/robot_model.h"
 
 namespace quietstep::sim {
 
@@ -30,12 +28,6 @@ std::string fallReason(const robot::GroundTruth& truth, behavior::Mode mode, con
   return "";
 }
 
-control::ControllerConfig loadConfig(const RunOptions& o) {
-  const control::ControllerConfig base =
-      o.config_path.empty() ? control::ControllerConfig{} : control::loadControllerConfig(projectPath(o.config_path));
-  return o.config_overrides.empty() ? base : control::controllerConfigFromYaml(o.config_overrides, base);
-}
-
 void validateOptions(const RunOptions& o) {
   if (!(o.duration > 0.0 && o.duration <= 3600.0)) throw std::runtime_error("run: --duration must be in (0, 3600] s");
   if (!std::isfinite(o.speed) || std::abs(o.speed) > 3.0) throw std::runtime_error("run: --speed must be in [-3, 3] m/s");
@@ -46,16 +38,17 @@ void validateOptions(const RunOptions& o) {
   if (!(o.drag_force >= 0.0 && o.drag_force <= 200.0)) throw std::runtime_error("run: --drag must be in [0, 200] N");
   if (!(o.push_force >= 0.0 && o.push_force <= 1000.0)) throw std::runtime_error("run: --push must be in [0, 1000] N");
   if (!(o.push_time >= 0.0)) throw std::runtime_error("run: --push-time must be >= 0 s");
-  if (o.estimator != "kalman" && o.estimator != "ground-truth")
-    throw std::runtime_error("run: --estimator must be kalman or ground-truth, not '" + o.estimator + "'");
+  if (o.controller.estimator != "kalman" && o.controller.estimator != "ground-truth")
+    throw std::runtime_error("run: --estimator must be kalman or ground-truth, not '" + o.controller.estimator + "'");
   if (!(o.command_delay >= 0.0 && o.command_delay <= 0.1))
     throw std::runtime_error("run: --command-delay must be in [0, 0.1] s");
   if (!(o.fall_height >= 0.0 && o.fall_height < 0.3)) throw std::runtime_error("run: fall_height must be in [0, 0.3) m");
   if (!(o.fall_tilt > 0.0 && o.fall_tilt <= 3.2)) throw std::runtime_error("run: fall_tilt must be in (0, 3.2] rad");
   for (size_t i = 0; i < o.operator_events.size(); ++i) {
     const OperatorEvent& e = o.operator_events[i];
-    if (e.command != "go" && e.command != "stop")
-      throw std::runtime_error("run: operator event command must be go or stop, not '" + e.command + "'");
+    if (e.action != behavior::OperatorAction::kGo && e.action != behavior::OperatorAction::kStop)
+      throw std::runtime_error("run: operator event command must be go or stop, not '" +
+                               std::string(behavior::toString(e.action)) + "'");
     if (!(e.time >= 0.0) || (i > 0 && e.time < o.operator_events[i - 1].time))
       throw std::runtime_error("run: operator event times must be >= 0 s and in order");
   }
@@ -105,13 +98,6 @@ robot::MujocoRobotConfig simulatorConfig(const RunOptions& o, const RunTimeline&
   return c;
 }
 
-std::unique_ptr<estimation::StateEstimator> makeEstimator(const RunOptions& o, const control::ControllerConfig& config,
-                                                          const model::RobotModel& model, robot::MujocoRobot& robot) {
-  if (o.estimator == "ground-truth")
-    return std::make_unique<estimation::GroundTruthEstimator>([&robot] { return robot.groundTruth().state; });
-  return std::make_unique<estimation::LinearKalmanFilter>(model, config.kalman);
-}
-
 // The handler's leash as a force field at the harness site.
 void addLeash(robot::MujocoRobot& robot, const HandlerLeash& leash, double walk_start) {
   const robot::ExternalForce at = robot.forceAtSite("harness", Vec3::Zero(), 0.0, 0.0);
@@ -139,15 +125,13 @@ std::string scenePath(const std::string& scene) {
 
 Session::Session(const RunOptions& o) : options_(o) {
   validateOptions(o);
-  config_ = loadConfig(o);
+  config_ = control::loadControllerProfile(o.controller);
   timeline_.walk_start = timeline_.start_request + config_.stand_up.duration + config_.behavior.min_stand_time + 0.3;
   timeline_.end = timeline_.walk_start + o.duration;
   if (!o.output_dir.empty()) std::filesystem::create_directories(o.output_dir);
   robot_ = std::make_unique<robot::MujocoRobot>(simulatorConfig(o, timeline_));
-  const std::string model_path = projectPath(o.robot_model.empty() ? "models/go1/go1.xml" : o.robot_model);
-  model_ = std::make_shared<model::RobotModel>(model_path);
-  controller_ = std::make_unique<control::LocomotionController>(
-      config_, model_, makeEstimator(o, config_, *model_, *robot_), control::makeMpcRunner(o.controller, config_, o.realtime));
+  robot::MujocoRobot* robot = robot_.get();
+  controller_ = control::makeController(o.controller, config_, [robot] { return robot->groundTruth().state; });
   addDisturbances();
   if (o.camera) camera_ = std::make_unique<perception::DepthCamera>(robot_->mujocoModel(), o.camera_config);
 }
@@ -217,16 +201,16 @@ void Session::tick(const planning::VelocityCommand& command) {
 
 void Session::applyOperatorEvents(double t) {
   const std::vector<OperatorEvent>& events = options_.operator_events;
-  for (; next_event_ < events.size() && t >= timeline_.walk_start + events[next_event_].time; ++next_event_) {
-    if (events[next_event_].command == "go") controller_->operatorGo();
-    if (events[next_event_].command == "stop") controller_->operatorStop();
-  }
+  for (; next_event_ < events.size() && t >= timeline_.walk_start + events[next_event_].time; ++next_event_)
+    controller_->handle(behavior::OperatorCommand{events[next_event_].action, {}});
 }
 
 std::string Session::fallReason() const {
   if (time() < timeline_.walk_start) return "";
   std::string reason = sim::fallReason(truth_, controller_->mode(), options_);
-  if (!reason.empty() && controller_->safety().tripped()) reason += " (" + controller_->safety().detail() + ")";
+  if (reason.empty()) return reason;
+  const control::ControllerStats stats = controller_->stats();
+  if (stats.fault != safety::SafetyFault::kNone) reason += " (" + stats.fault_detail + ")";
   return reason;
 }
 

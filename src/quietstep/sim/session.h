@@ -7,7 +7,7 @@
 #include <string>
 
 #include "quietstep/control/locomotion_controller.h"
-#include "quietstep/sim/simulation_run.h"
+#include "quietstep/sim/run_options.h"
 
 namespace quietstep::sim {
 
@@ -51,7 +51,6 @@ class Session {
   control::ControllerConfig config_;
   RunTimeline timeline_;
   std::unique_ptr<robot::MujocoRobot> robot_;
-  std::shared_ptr<model::RobotModel> model_;
   std::unique_ptr<control::LocomotionController> controller_;
   std::unique_ptr<perception::DepthCamera> camera_;
   double next_frame_time_ = 0.0;

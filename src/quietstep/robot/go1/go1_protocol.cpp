@@ -472,4 +472,15 @@ PacketError decodeLowState(const std::uint8_t* data, std::size_t size, CrcAccept
   return PacketError::kNone;
 }
 
+
+std::string refusedText(const PacketStats& p) {
+  std::string text;
+  for (int e = 1; e < static_cast<int>(p.refused.size()); ++e) {
+    if (p.refused[e] == 0) continue;
+    text += (text.empty() ? "" : ", ") + std::string(toString(static_cast<PacketError>(e))) + " " +
+            std::to_string(p.refused[e]);
+  }
+  return text.empty() ? "none" : text;
+}
+
 }  // namespace quietstep::robot::go1

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 namespace quietstep::robot::go1 {
@@ -110,6 +111,8 @@ struct PacketStats {
   void count(PacketError e);
   std::uint64_t refusedTotal() const;
 };
+// The refusals by reason, "bad CRC 3, wrong size 1", or "none".
+std::string refusedText(const PacketStats& stats);
 
 // CRC-32/MPEG-2 over `num_words` little-endian 32-bit words of `data` (go1.md §2.5).
 std::uint32_t crc32Words(const std::uint8_t* data, std::size_t num_words);

@@ -1,0 +1,118 @@
+#include "quietstep/experiments/simulation_run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "quietstep/common/statistics.h"
+#include "quietstep/experiments/csv_log.h"
+#include "quietstep/experiments/gait_metrics.h"
+#include "quietstep/experiments/run_metrics.h"
+#include "quietstep/sim/session.h"
+#include "quietstep/viz/video_recorder.h"
+
+namespace quietstep::experiments {
+
+namespace {
+
+
+void addSolverStatistics(const control::LocomotionController& controller, RunSummary& summary) {
+  const std::vector<double> times = controller.mpcSolveTimes();
+  summary.mpc_solve_ms_median = 1e3 * percentile(times, 0.5);
+  summary.mpc_solve_ms_p99 = 1e3 * percentile(times, 0.99);
+  const control::ControllerStats stats = controller.stats();
+  summary.mpc_failures = stats.mpc_failures;
+  summary.sensor_rejections = static_cast<double>(stats.sensor_rejections);
+}
+
+std::optional<viz::VideoRecorder> makeVideo(const sim::RunOptions& o, robot::MujocoRobot& robot) {
+  if (o.video_path.empty()) return std::nullopt;
+  viz::VideoOptions v = o.video;
+  v.output_path = o.video_path;
+  return std::optional<viz::VideoRecorder>(std::in_place, robot.mujocoModel(), v);
+}
+
+void writeSummary(const std::string& dir, const RunSummary& summary) {
+  std::ofstream json(dir + "/summary.json");
+  if (!json) throw std::runtime_error("run: cannot write " + dir + "/summary.json");
+  json << summary.toJson();
+}
+
+// The controller's elevation map (perception on): one row per known cell.
+void writeMap(const std::string& path, const control::MapTerrain& terrain) {
+  std::ofstream csv(path);
+  if (!csv) throw std::runtime_error("run: cannot write " + path);
+  const perception::ElevationMap& map = terrain.map();
+  csv << "x,y,height,variance,steppability,edge\n";
+  for (int ix = 0; ix < map.cellsPerSide(); ++ix)
+    for (int iy = 0; iy < map.cellsPerSide(); ++iy) {
+      if (!map.known(ix, iy)) continue;
+      const perception::CellView c = map.cell(ix, iy);
+      const Vec3 p = map.cellCenter(ix, iy);
+      csv << p.x() << "," << p.y() << "," << c.height << "," << c.variance << "," << c.steppability << ","
+          << (c.edge ? 1 : 0) << "\n";
+    }
+}
+
+}  // namespace
+
+RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  sim::Session session(o);
+  const sim::RunTimeline& timeline = session.timeline();
+  RunMetrics metrics(session.steadyStart(), session.config().body_height);
+  std::optional<CsvLog> log;
+  if (!o.output_dir.empty()) log.emplace(o.output_dir + "/log.csv");
+  std::optional<viz::VideoRecorder> video = makeVideo(o, session.robot());
+
+  RunSummary summary;
+  summary.controller = o.controller.name;
+  summary.commanded_speed_mps = o.walk ? session.scriptedCommand(timeline.walk_start).vx : 0.0;
+  summary.scenario = o.scenario_name;
+  summary.estimator = o.controller.estimator;
+  const double dt = session.config().control_dt;
+  const long ticks = std::lround(timeline.end / dt);
+  bool wrote_pause_map = false;
+  for (long k = 0; k < ticks; ++k) {
+    const double t = session.robot().time();
+    session.tick(session.scriptedCommand(t));
+    // Real-time mode: the simulated robot keeps wall-clock time, so the MPC thread
+    // races the 500 Hz loop as on hardware.
+    if (o.controller.realtime) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(t + dt));
+    if (video) video->addFrame(session.robot().mujocoData());
+    const sim::TickSample sample{t, t - timeline.walk_start, &session.truth(), &session.truthAtSample(), &session.sensors(),
+                            &session.controller().estimatedState(), &session.controller().info(), &session.command()};
+    metrics.add(sample);
+    if (log) log->write(sample);
+    // The map when the robot first stands at the first step (the stairs in view), for the E5 figure.
+    if (log && !wrote_pause_map && session.controller().terrain() != nullptr &&
+        sample.info->stair_phase == behavior::StairPhase::kPauseAtStep && sample.info->mode == behavior::Mode::kStand) {
+      writeMap(o.output_dir + "/map_first_pause.csv", *session.controller().terrain());
+      wrote_pause_map = true;
+    }
+    if (observer) observer(sample);
+    const std::string reason = session.fallReason();
+    if (!reason.empty()) {
+      summary.fell = true;
+      summary.failure_reason = reason;
+      summary.failure_time_s = t - timeline.walk_start;
+      break;
+    }
+  }
+  if (video) video->finish();
+  metrics.addTouchdowns(session.robot().touchdowns(), timeline.walk_start);
+  metrics.finish(summary);
+  addSolverStatistics(session.controller(), summary);
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (!o.output_dir.empty()) writeSummary(o.output_dir, summary);
+  if (!o.output_dir.empty() && session.controller().terrain() != nullptr)
+    writeMap(o.output_dir + "/map.csv", *session.controller().terrain());
+  return summary;
+}
+
+}  // namespace quietstep::experiments

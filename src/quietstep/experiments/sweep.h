@@ -1,0 +1,56 @@
+#pragma once
+// Sweeps (config/experiments/*.yaml): a matrix of scenario variants run in parallel, one
+// process per run, each in its own folder with its resolved scenario.yaml, log.csv and
+// summary.json, plus a combined results.csv and results.md. A run's folder appears only
+// when the run finished (it is written under NAME.tmp and renamed), so an interrupted sweep
+// loses no finished run and a re-run skips them.
+//
+//   name: e1-balance
+//   base: config/scenarios/e1-balance.yaml   # the scenario every run starts from
+//   out: out/e1                               # default out/sweeps/<name>
+//   columns: [max_abs_roll_rad, fell]         # summary keys for results.md (default: a standard set)
+//   matrix:                                   # the cross product of the axes
+//     controller: [cmpc-fixed, cmpc-fast, nmpc]          # a scalar sets the key of the axis' name
+//     swing:                                             # a mapping sets dotted keys; label names it
+//       - {label: "0.25", controller_overrides.gait.swing_time: 0.25, controller_overrides.mpc.dt: 0.025}
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+namespace quietstep::experiments {
+
+struct SweepRun {
+  std::string folder;                                        // e.g. "controller=nmpc,swing=0.25"
+  std::vector<std::pair<std::string, std::string>> labels;   // axis -> value label
+  YAML::Node scenario;                                       // the resolved scenario
+};
+
+struct Sweep {
+  std::string name;
+  std::string out_dir;
+  std::vector<std::string> axes;
+  std::vector<std::string> columns;
+  std::vector<SweepRun> runs;
+};
+
+// Loads and expands a sweep; every run's scenario is validated before anything runs.
+// Throws ConfigError naming the file and the key.
+Sweep loadSweep(const std::string& path);
+
+struct SweepOptions {
+  int jobs = 2;              // runs in parallel
+  std::string executable;    // the quietstep binary ("" = this process's own)
+  bool progress = true;      // a progress bar on stderr when it is a terminal
+};
+struct SweepResult {
+  int ran = 0, skipped = 0, failed = 0;  // failed: the run itself errored (not "the robot fell")
+  double wall_time_s = 0.0;
+};
+SweepResult runSweep(const Sweep& sweep, const SweepOptions& options);
+
+// Reads every finished run's summary.json and writes results.csv and results.md.
+void writeSweepTables(const Sweep& sweep);
+
+}  // namespace quietstep::experiments

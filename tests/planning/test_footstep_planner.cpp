@@ -1,0 +1,238 @@
+// FootstepPlanner: follows the schedule, latches lift-off and touchdown points,
+// predicts feet over the MPC horizon, and handles early touchdowns.
+#include <gtest/gtest.h>
+
+#include "quietstep/planning/footstep_planner.h"
+#include "support/footstep_fixtures.h"
+
+namespace quietstep::planning {
+namespace {
+
+using test::movingBody;
+using test::nominalFeet;
+
+planning::FootholdPlanner footholds() { return test::nominalFootholds(); }
+
+class FootstepPlannerTest : public ::testing::Test {
+ protected:
+  FootstepPlanner planner_{gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds()};
+};
+
+TEST_F(FootstepPlannerTest, FollowsTheTrotScheduleAndStartsSwingsAtTheFoot) {
+  auto feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+  // Trot offsets (FR 0, FL .5, RR .5, RL 0): FR and RL in stance first.
+  EXPECT_TRUE(planner_.target(Leg::FR).stance);
+  EXPECT_TRUE(planner_.target(Leg::RL).stance);
+  EXPECT_FALSE(planner_.target(Leg::FL).stance);
+  EXPECT_FALSE(planner_.target(Leg::RR).stance);
+  // A swing starts where the foot is, with (nearly) zero velocity.
+  EXPECT_LT((planner_.target(Leg::FL).position_world - feet[legIndex(Leg::FL)]).norm(), 1e-4);
+  EXPECT_LT(planner_.target(Leg::FL).velocity_world.norm(), 1e-2);
+  // The swing began at t = 0 (its phase origin): at 35 % of it the foot is at the apex,
+  // 8 cm above the 2 cm foot-centre height.
+  planner_.update(0.35 * 0.25, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_NEAR(planner_.target(Leg::FL).position_world.z(), 0.02 + 0.08, 1e-9);
+}
+
+TEST_F(FootstepPlannerTest, StanceFeetStayAndFutureFootholdsArePlanned) {
+  auto feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  const BodyMotion body = movingBody(1.0);
+  planner_.update(0.01, feet, Vec4::Zero(), body);
+  gait::ContactTable contacts;
+  std::vector<std::array<Vec3, kNumLegs>> predicted;
+  planner_.predictHorizon(0.01, 20, 0.025, body, contacts, predicted);
+  ASSERT_EQ(contacts.size(), 20u);
+  // FR is in stance now (phase [0, 0.5)), until t = 0.25: steps whose middle is before that use the current foot.
+  for (int k = 0; k < 9; ++k) {
+    EXPECT_TRUE(contacts[k][legIndex(Leg::FR)]);
+    EXPECT_EQ(predicted[k][legIndex(Leg::FR)], feet[legIndex(Leg::FR)]);
+  }
+  // FL swings now and lands at t = 0.25: its later stance foot is the planned foothold
+  // for that touchdown, ahead of the hip by the body motion until then plus v T_st / 2.
+  const planning::FootholdPlanner fh = footholds();
+  planning::FootholdInput in;
+  in.position_world = body.position_world;
+  in.velocity_world = body.velocity_world;
+  in.velocity_cmd_body = Vec3(1.0, 0, 0);
+  in.com_height = 0.3;
+  in.ground_height = 0.02;
+  in.stance_time = 0.25;
+  const Vec3 expected = fh.plan(Leg::FL, in, 0.25 - 0.01);
+  for (int k = 10; k < 19; ++k) {
+    ASSERT_TRUE(contacts[k][legIndex(Leg::FL)]);
+    EXPECT_LT((predicted[k][legIndex(Leg::FL)] - expected).norm(), 1e-12);
+  }
+  EXPECT_NEAR(expected.x(), 0.19 + 0.24 + 0.125, 1e-9);
+}
+
+TEST_F(FootstepPlannerTest, EarlyTouchdownBecomesStanceOnlyLateInTheSwing) {
+  auto feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  Vec4 force = Vec4::Zero();
+  force[legIndex(Leg::FL)] = 50.0;
+  // Early in the swing a force reading (e.g. a scuff) is ignored.
+  planner_.update(0.05, feet, force, movingBody(0.0));
+  EXPECT_FALSE(planner_.target(Leg::FL).stance);
+  // Late in the swing it is a touchdown: the leg is stance from now on and in the horizon.
+  planner_.update(0.20, feet, force, movingBody(0.0));
+  EXPECT_TRUE(planner_.target(Leg::FL).stance);
+  EXPECT_TRUE(planner_.earlyContact(Leg::FL));
+  EXPECT_FALSE(planner_.target(Leg::RR).stance);  // no force on RR
+  gait::ContactTable contacts;
+  std::vector<std::array<Vec3, kNumLegs>> predicted;
+  planner_.predictHorizon(0.20, 10, 0.025, movingBody(0.0), contacts, predicted);
+  EXPECT_TRUE(contacts[0][legIndex(Leg::FL)]);
+  EXPECT_TRUE(contacts[1][legIndex(Leg::FL)]);
+  EXPECT_FALSE(contacts[0][legIndex(Leg::RR)]);
+  // The flag clears at the scheduled stance.
+  planner_.update(0.26, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_FALSE(planner_.earlyContact(Leg::FL));
+  EXPECT_TRUE(planner_.target(Leg::FL).stance);
+}
+
+// A stop request: feet down stay down, the swinging pair lands and stays; halted once all are down,
+// and the MPC horizon sees every foot in stance from its touchdown on.
+TEST_F(FootstepPlannerTest, HaltPlantsEveryFootAndStopsTheGait) {
+  auto feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  planner_.update(0.01, feet, Vec4::Zero(), movingBody(0.0));
+  planner_.requestHalt();
+  EXPECT_FALSE(planner_.halted());
+  gait::ContactTable contacts;
+  std::vector<std::array<Vec3, kNumLegs>> horizon;
+  planner_.predictHorizon(0.01, 20, 0.025, movingBody(0.0), contacts, horizon);
+  for (int k = 0; k < 20; ++k) {
+    EXPECT_TRUE(contacts[k][legIndex(Leg::FR)]);
+    EXPECT_TRUE(contacts[k][legIndex(Leg::RL)]);
+    // FL and RR swing until t = 0.25 (0.24 s from now), then stay down.
+    EXPECT_EQ(contacts[k][legIndex(Leg::FL)], (k + 0.5) * 0.025 >= 0.24 - 1e-9) << k;
+  }
+  for (double t = 0.012; t < 1.0; t += 0.002) planner_.update(t, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_TRUE(planner_.halted());
+  for (Leg leg : kAllLegs) EXPECT_TRUE(planner_.target(leg).stance) << legName(leg);
+  planner_.setGait(gait::GaitSchedule::trot(0.25, 0.25), 1.0, feet);
+  EXPECT_FALSE(planner_.halting());
+}
+
+// A halt early in a swing puts the foot back where it lifted off; late in the swing it lands on its
+// foothold (moving at 0.5 m/s, FL's foothold is ahead of where it lifted).
+TEST_F(FootstepPlannerTest, AHaltEarlyInASwingLandsTheFootWhereItLiftedOff) {
+  for (double halt_progress : {0.15, 0.6}) {
+    const std::array<Vec3, kNumLegs> feet = nominalFeet();
+    planner_.reset(0.0, feet);
+    double t = 0.001;
+    for (; t < halt_progress * 0.25; t += 0.002) planner_.update(t, feet, Vec4::Zero(), movingBody(0.5));
+    ASSERT_GT(planner_.target(Leg::FL).touchdown_world.x(), feet[legIndex(Leg::FL)].x() + 0.05);
+    planner_.requestHalt();
+    for (; t < 0.248; t += 0.002) planner_.update(t, feet, Vec4::Zero(), movingBody(0.5));
+    ASSERT_FALSE(planner_.target(Leg::FL).stance);
+    const Vec3 landing = planner_.target(Leg::FL).touchdown_world;
+    if (halt_progress < 0.25)
+      EXPECT_LT((landing - feet[legIndex(Leg::FL)]).norm(), 1e-12);
+    else  // a foothold ahead, as planned (re-planned as the swing goes on)
+      EXPECT_GT(landing.x(), feet[legIndex(Leg::FL)].x() + 0.05);
+  }
+}
+
+// A terrain that is a 13 cm step at x = riser (the tread from there on).
+class StepTerrain final : public FootholdTerrain {
+ public:
+  Vec3 landing(Leg, const Vec3& n) const override { return Vec3(n.x(), n.y(), height(n.x())); }
+  double highestGroundBetween(const Vec3& a, const Vec3& b) const override { return height(std::max(a.x(), b.x())); }
+  std::optional<double> heightAt(double x, double) const override { return height(x); }
+  double riser = 0.3;
+
+ private:
+  double height(double x) const { return x >= riser ? 0.13 : 0.0; }
+};
+
+// On terrain the touchdown height, the ground under each foot and the swing apex follow the map.
+TEST_F(FootstepPlannerTest, TerrainSetsTouchdownHeightGroundAndApex) {
+  StepTerrain terrain;
+  planner_.setTerrain(&terrain);
+  std::array<Vec3, kNumLegs> feet = nominalFeet();
+  for (Leg leg : kAllLegs) feet[legIndex(leg)].x() += 0.15;  // front feet at 0.34: on the step
+  for (Leg leg : {Leg::FR, Leg::FL}) feet[legIndex(leg)].z() = 0.15;
+  planner_.reset(0.0, feet);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FR), 0.13, 1e-12);
+  EXPECT_NEAR(planner_.groundHeight(Leg::RR), 0.0, 1e-12);
+  BodyMotion body = movingBody(0.0);
+  body.position_world.x() = 0.15;
+  planner_.update(0.01, feet, Vec4::Zero(), body);
+  // FL swings on the step: its touchdown is on the tread, 13 cm + foot radius high.
+  EXPECT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), 0.15, 1e-12);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.13, 1e-12);
+  // RR swings on the floor: touchdown at the floor.
+  EXPECT_NEAR(planner_.target(Leg::RR).touchdown_world.z(), 0.02, 1e-12);
+  planner_.update(0.35 * 0.25, feet, Vec4::Zero(), body);
+  // FL's apex would be 8 cm above the tread's foot-centre height (0.23), but the hip (0.30 high)
+  // caps it at 0.30 - 0.18 = 0.12, below the tread; the minimum clearance keeps it 3 cm above (0.18).
+  EXPECT_NEAR(planner_.target(Leg::FL).position_world.z(), 0.15 + 0.03, 1e-9);
+  body.position_world.z() = 0.45;  // a higher body: the apex is 8 cm above the tread
+  planner_.reset(0.0, feet);
+  planner_.update(0.01, feet, Vec4::Zero(), body);
+  planner_.update(0.35 * 0.25, feet, Vec4::Zero(), body);
+  EXPECT_NEAR(planner_.target(Leg::FL).position_world.z(), 0.15 + 0.08, 1e-9);
+}
+
+// A landing that moves onto another level is taken early in a swing, not after 30 % of it (the apex
+// was set for the old level); a landing on the same level is still re-planned.
+TEST_F(FootstepPlannerTest, ALandingOnAnotherLevelIsTakenOnlyEarlyInTheSwing) {
+  StepTerrain terrain;
+  planner_.setTerrain(&terrain);
+  const std::array<Vec3, kNumLegs> feet = nominalFeet();
+  for (double switch_progress : {0.1, 0.4}) {
+    terrain.riser = 0.3;  // FL (trot: swings first) aims at x = 0.19, on the floor
+    planner_.reset(0.0, feet);
+    planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+    EXPECT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), 0.02, 1e-12);
+    terrain.riser = 0.1;  // now the step is under FL's landing
+    planner_.update(switch_progress * 0.25, feet, Vec4::Zero(), movingBody(0.0));
+    const double expected = switch_progress < 0.3 ? 0.15 : 0.02;
+    EXPECT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), expected, 1e-12) << "at " << switch_progress;
+  }
+  // Same level: the landing still follows the body (a lateral command moves it sideways).
+  terrain.riser = 0.3;
+  planner_.reset(0.0, feet);
+  planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+  const double y0 = planner_.target(Leg::FL).touchdown_world.y();
+  BodyMotion sideways = movingBody(0.0);
+  sideways.velocity_world.y() = sideways.command.vy = 0.3;
+  planner_.update(0.4 * 0.25, feet, Vec4::Zero(), sideways);
+  EXPECT_GT(planner_.target(Leg::FL).touchdown_world.y(), y0 + 0.01);
+}
+
+// The ground under a stance foot that is not at its planned height is the map's height where it
+// touched down: a foot aimed at the step that lands short of the riser stands on the floor.
+TEST_F(FootstepPlannerTest, TheGroundUnderAStanceFootIsWhereItTouchedDown) {
+  StepTerrain terrain;
+  terrain.riser = 0.1;
+  planner_.setTerrain(&terrain);
+  std::array<Vec3, kNumLegs> feet = nominalFeet();
+  planner_.reset(0.0, feet);
+  planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+  ASSERT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), 0.15, 1e-12);  // aimed at the tread
+  feet[legIndex(Leg::FL)].x() = 0.05;                                       // but lands before the riser
+  planner_.update(0.26, feet, Vec4::Zero(), movingBody(0.0));
+  ASSERT_TRUE(planner_.target(Leg::FL).stance);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.0, 1e-12);
+  // The next time just past it, but its sole at the floor's height: the map says where it stands.
+  feet[legIndex(Leg::FL)] = Vec3(0.12, 0.13, 0.02);
+  planner_.update(0.6, feet, Vec4::Zero(), movingBody(0.0));
+  planner_.update(0.76, feet, Vec4::Zero(), movingBody(0.0));
+  ASSERT_TRUE(planner_.target(Leg::FL).stance);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.13, 1e-12);
+  // A foot whose sole is at the planned height stands on the planned ground, whatever the map's cell
+  // under it says (near an edge the cells mix both levels).
+  feet[legIndex(Leg::FL)] = Vec3(0.09, 0.13, 0.15);
+  planner_.update(1.1, feet, Vec4::Zero(), movingBody(0.0));
+  planner_.update(1.26, feet, Vec4::Zero(), movingBody(0.0));
+  ASSERT_TRUE(planner_.target(Leg::FL).stance);
+  EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.13, 1e-12);
+}
+
+}  // namespace
+}  // namespace quietstep::planning
