@@ -19,15 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string configErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(CommandProfile, PiecewiseLinearAndConstantOutside) {
   const std::vector<CommandKeyframe> p = {{0.0, 0.6, 0.0, 0.0}, {10.0, 1.2, 0.0, 1.0}, {20.0, 1.2, 0.2, 1.0}};
   validateCommandProfile(p);

@@ -6,10 +6,14 @@
 
 namespace quietstep::control {
 
-StandUp::StandUp(StandUpSettings config) : config_(config) {
+Vec12 standJointAngles(const StandUpSettings& s) {
+  Vec12 q;
   for (Leg leg : kAllLegs)
-    for (JointRole role : kAllJointRoles) q_goal_[jointIndex(leg, role)] = config_.stand_pose[static_cast<int>(role)];
+    for (JointRole role : kAllJointRoles) q[jointIndex(leg, role)] = s.stand_pose[static_cast<int>(role)];
+  return q;
 }
+
+StandUp::StandUp(StandUpSettings config) : config_(config), q_goal_(standJointAngles(config_)) {}
 
 void StandUp::start(const Vec12& q_now, double t) {
   q_start_ = q_now;

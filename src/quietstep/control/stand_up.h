@@ -13,6 +13,8 @@ struct StandUpSettings {
   Vec3 stand_pose = Vec3(0.0, 0.8, -1.6);  // hip, thigh, calf (rad) at the end of stand-up
 };
 void describe(SettingsVisitor& v, StandUpSettings& s);
+// The stand pose on every leg (Unitree order).
+Vec12 standJointAngles(const StandUpSettings& s);
 
 class StandUp {
  public:
@@ -20,12 +22,10 @@ class StandUp {
   void start(const Vec12& q_now, double t);
   LowCommand command(double t) const;
   bool done(double t) const { return t - t_start_ >= config_.duration; }
-  // The joint angles at the end of the stand-up (the stand pose on every leg).
-  const Vec12& standPose() const { return q_goal_; }
 
  private:
   StandUpSettings config_;
-  Vec12 q_start_ = Vec12::Zero(), q_goal_ = Vec12::Zero();
+  Vec12 q_start_ = Vec12::Zero(), q_goal_;
   double t_start_ = 0.0;
 };
 

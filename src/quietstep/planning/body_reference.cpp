@@ -1,5 +1,6 @@
 #include "quietstep/planning/body_reference.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -17,6 +18,14 @@ namespace {
   msg << "bodyReference: " << what << " = " << value << " is invalid (" << rule << ")";
   throw std::invalid_argument(msg.str());
 }
+
+constexpr double kMaxPositionLead = 0.10;      // m, the reference's x, y kept this close to the measured
+constexpr double kMaxYawLead = 0.25;           // rad, its yaw kept this close to the measured
+constexpr double kGroundTimeConstant = 0.25;   // s, low-pass of the height and pitch over terrain
+constexpr double kMaxTerrainPitch = 0.35;      // rad
+constexpr double kTerrainPitchShare = 0.6;     // of the slope under the feet: keeps the rear hips higher
+
+double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 // Below this |theta| the series are used; their first dropped terms are theta^6 / 5040 and
 // theta^7 / 40320, far under double resolution here, so both branches agree to rounding.
@@ -67,6 +76,45 @@ std::vector<BodyReferencePoint> bodyReferenceTrajectory(const BodyReferencePoint
   // Each point straight from the start (not chained), so no error accumulates along the horizon.
   for (int k = 1; k <= steps; ++k) points.push_back(integrateBodyReference(start, cmd, k * dt));
   return points;
+}
+
+
+BodyReferenceTracker::BodyReferenceTracker(double body_height, double dt) : body_height_(body_height), dt_(dt) {
+  if (!(std::isfinite(dt) && dt > 0.0)) throwInvalid("dt", dt, "must be finite and > 0");
+}
+
+void BodyReferenceTracker::reset(const Vec3& position_world, double yaw, double ground_height) {
+  reference_.position_world = position_world;
+  reference_.yaw = yaw;
+  reference_.ground_height = ground_height;
+}
+
+// One Euler step of the command per control period, then the leads; the horizon reference starts
+// from here (bodyReferenceTrajectory).
+const BodyReference& BodyReferenceTracker::update(const VelocityCommand& c, const Vec3& measured_position,
+                                                  double measured_yaw, const std::optional<GroundUnderFeet>& ground) {
+  BodyReference& r = reference_;
+  r.command = c;
+  r.position_world += so3::rotationZ(r.yaw) * Vec3(c.vx, c.vy, 0.0) * dt_;
+  r.yaw = wrapAngle(r.yaw + c.yaw_rate * dt_);
+  for (int i = 0; i < 2; ++i)
+    r.position_world[i] =
+        std::clamp(r.position_world[i], measured_position[i] - kMaxPositionLead, measured_position[i] + kMaxPositionLead);
+  if (ground) followGround(*ground);
+  r.position_world.z() = r.ground_height + body_height_;
+  r.yaw = wrapAngle(measured_yaw + std::clamp(wrapAngle(r.yaw - measured_yaw), -kMaxYawLead, kMaxYawLead));
+  r.velocity_world = so3::rotationZ(r.yaw) * Vec3(c.vx, c.vy, 0.0);
+  return r;
+}
+
+// The mean of the ground heights, and the slope from the rear pair to the front pair (nose up on
+// the way up).
+void BodyReferenceTracker::followGround(const GroundUnderFeet& g) {
+  const double pitch =
+      std::clamp(kTerrainPitchShare * std::atan2(g.rear - g.front, g.hip_spacing), -kMaxTerrainPitch, kMaxTerrainPitch);
+  const double alpha = dt_ / (kGroundTimeConstant + dt_);
+  reference_.ground_height += alpha * (0.5 * (g.front + g.rear) - reference_.ground_height);
+  reference_.pitch += alpha * (pitch - reference_.pitch);
 }
 
 }  // namespace quietstep::planning
