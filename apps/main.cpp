@@ -165,9 +165,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     options.walk = !stand;
-    const quietstep::experiments::RunSummary summary = quietstep::experiments::runSimulation(options);
-    std::fputs(quietstep::experiments::summaryText(summary, options.output_dir).c_str(), stdout);
-    return summary.fell ? 2 : 0;
+    return quietstep::experiments::runScenario(options);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "quietstep: error: %s\n", e.what());
     return 1;

@@ -136,17 +136,14 @@ class SweepTest : public ::testing::Test {
                                        << "\nmatrix:\n  controller: [cmpc-fast, nmpc]\n"
                                           "  speed:\n    - {label: slow, command.vx: 0.6}\n"
                                           "    - {label: fast, command.vx: 1.2, duration: 2}\n";
-    // A stand-in for the quietstep binary: writes a summary.json quoting its scenario.
-    const fs::path fake = dir_ / "fake_quietstep.sh";
-    std::ofstream(fake) << "#!/bin/sh\n# run --scenario FILE --out DIR\n"
-                           "vx=$(grep -o 'vx: [0-9.]*' \"$3\" | cut -d' ' -f2)\n"
-                           "echo \"{\\\"fell\\\": false, \\\"vx\\\": $vx}\" > \"$5/summary.json\"\n";
-    fs::permissions(fake, fs::perms::owner_all);
-    fake_ = fake.string();
   }
   void TearDown() override { fs::remove_all(dir_); }
+  // A stand-in for the simulation: each run writes a summary.json quoting its scenario's speed.
+  static int fakeRun(const sim::RunOptions& run) {
+    std::ofstream(run.output_dir + "/summary.json") << "{\"fell\": false, \"vx\": " << run.speed << "}\n";
+    return 0;
+  }
   fs::path dir_;
-  std::string fake_;
 };
 
 TEST_F(SweepTest, ExpandsTheCrossProductWithLabelsAndDottedKeys) {
@@ -170,7 +167,7 @@ TEST_F(SweepTest, AnInvalidRunIsReportedBeforeAnythingRuns) {
 TEST_F(SweepTest, RunsEveryRunOnceAndSkipsFinishedRunsWhenRerun) {
   const Sweep s = loadSweep((dir_ / "sweep.yaml").string());
   experiments::SweepOptions so;
-  so.executable = fake_;
+  so.run = fakeRun;
   so.progress = false;
   // A leftover of an interrupted run: replaced, not counted as finished.
   fs::create_directories(dir_ / "out" / "controller=nmpc,speed=slow.tmp");

@@ -1,7 +1,6 @@
 #include "quietstep/experiments/sweep.h"
 
 #include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,9 +13,9 @@
 
 #include "quietstep/common/config_reader.h"
 #include "quietstep/common/paths.h"
+#include "quietstep/experiments/run_summary.h"
 #include "quietstep/experiments/scenario.h"
-
-extern char** environ;
+#include "quietstep/experiments/simulation_run.h"
 
 namespace quietstep::experiments {
 
@@ -138,28 +137,34 @@ struct Child {
   size_t run = 0;
 };
 
-std::string selfExecutable() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("sweep: cannot find the quietstep executable (/proc/self/exe)");
-  return p.string();
+// The child's side: stdout and stderr into DIR/run.log, the scenario from DIR/scenario.yaml, the
+// outputs into DIR; the exit code as `quietstep run` gives it (1: an error, its line in run.log).
+[[noreturn]] void runChild(const SweepOptions& options, const fs::path& dir) {
+  int code = 1;
+  const int log = ::open((dir / "run.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (log >= 0) {
+    ::dup2(log, STDOUT_FILENO);
+    ::dup2(log, STDERR_FILENO);
+    ::close(log);
+  }
+  try {
+    sim::RunOptions run = loadScenario((dir / "scenario.yaml").string());
+    run.output_dir = dir.string();
+    code = options.run(run);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "quietstep: error: %s\n", e.what());
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::_exit(code);
 }
 
-// Starts `exe run --scenario DIR/scenario.yaml --out DIR`, output to DIR/run.log.
-pid_t startRun(const std::string& exe, const fs::path& dir) {
-  const std::string scenario = (dir / "scenario.yaml").string(), log = (dir / "run.log").string();
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<std::string> args = {exe, "run", "--scenario", scenario, "--out", dir.string()};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::runtime_error("sweep: cannot start " + exe);
+pid_t startRun(const SweepOptions& options, const fs::path& dir) {
+  std::fflush(stdout);  // the child must not write the parent's buffered output again
+  std::fflush(stderr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("sweep: cannot start a run (fork failed)");
+  if (pid == 0) runChild(options, dir);
   return pid;
 }
 
@@ -176,9 +181,14 @@ void drawProgress(const Sweep& sweep, int done, int total, int failed, double el
 
 }  // namespace
 
+int runScenario(const sim::RunOptions& run) {
+  const RunSummary summary = runSimulation(run);
+  std::fputs(summaryText(summary, run.output_dir).c_str(), stdout);
+  return summary.fell ? 2 : 0;
+}
+
 SweepResult runSweep(const Sweep& sweep, const SweepOptions& options) {
   if (options.jobs < 1 || options.jobs > 64) throw std::runtime_error("sweep: --jobs must be in [1, 64]");
-  const std::string exe = options.executable.empty() ? selfExecutable() : options.executable;
   const fs::path out = projectPath(sweep.out_dir);
   fs::create_directories(out);
   const auto start = std::chrono::steady_clock::now();
@@ -201,7 +211,7 @@ SweepResult runSweep(const Sweep& sweep, const SweepOptions& options) {
       fs::remove_all(tmp);  // a run interrupted last time
       fs::create_directories(tmp);
       std::ofstream(tmp / "scenario.yaml") << YAML::Dump(run.scenario) << "\n";
-      running.push_back({startRun(exe, tmp), todo[next]});
+      running.push_back({startRun(options, tmp), todo[next]});
       ++next;
     }
     int status = 0;

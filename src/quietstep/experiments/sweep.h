@@ -1,9 +1,11 @@
 #pragma once
-// Sweeps (config/experiments/*.yaml): a matrix of scenario variants run in parallel, one
-// process per run, each in its own folder with its resolved scenario.yaml, log.csv and
-// summary.json, plus a combined results.csv and results.md. A run's folder appears only
-// when the run finished (it is written under NAME.tmp and renamed), so an interrupted sweep
-// loses no finished run and a re-run skips them.
+// Sweeps (config/experiments/*.yaml): a matrix of scenario variants run in parallel, each in
+// its own folder with its resolved scenario.yaml, log.csv, summary.json and run.log (what
+// `quietstep run` would print), plus a combined results.csv and results.md. Each run is a forked
+// child process of the sweep that loads its scenario.yaml and runs it through the library
+// (runScenario, exactly as `quietstep run --scenario FILE --out DIR`): a crash or a leak stays in
+// its run. A run's folder appears only when the run finished (it is written under NAME.tmp and
+// renamed), so an interrupted sweep loses no finished run and a re-run skips them.
 //
 //   name: e1-balance
 //   base: config/scenarios/e1-balance.yaml   # the scenario every run starts from
@@ -13,11 +15,14 @@
 //     controller: [cmpc-fixed, cmpc-fast, nmpc]          # a scalar sets the key of the axis' name
 //     swing:                                             # a mapping sets dotted keys; label names it
 //       - {label: "0.25", controller_overrides.gait.swing_time: 0.25, controller_overrides.mpc.dt: 0.025}
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
+
+#include "quietstep/sim/run_options.h"
 
 namespace quietstep::experiments {
 
@@ -39,10 +44,15 @@ struct Sweep {
 // Throws ConfigError naming the file and the key.
 Sweep loadSweep(const std::string& path);
 
+// One run into its output folder: the summary printed on stdout, summary.json and log.csv written;
+// returns the exit code of `quietstep run`: 0 walked, 2 the robot fell (errors throw).
+int runScenario(const sim::RunOptions& run);
+
 struct SweepOptions {
   int jobs = 2;              // runs in parallel
-  std::string executable;    // the quietstep binary ("" = this process's own)
   bool progress = true;      // a progress bar on stderr when it is a terminal
+  // What each child process runs (tests replace it); by default runScenario.
+  std::function<int(const sim::RunOptions&)> run = runScenario;
 };
 struct SweepResult {
   int ran = 0, skipped = 0, failed = 0;  // failed: the run itself errored (not "the robot fell")

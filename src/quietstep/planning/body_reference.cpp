@@ -90,7 +90,10 @@ void BodyReferenceTracker::reset(const Vec3& position_world, double yaw, double 
 }
 
 // One Euler step of the command per control period, then the leads; the horizon reference starts
-// from here (bodyReferenceTrajectory).
+// from here (bodyReferenceTrajectory, the exact arc). The step stays Euler so that the refactoring
+// that introduced this class changed no result: the exact arc over one period (integrateBodyReference)
+// differs from it by ~v dt^2 yaw_rate / 2 and changes the E5 stair runs measurably (the
+// "no-behaviour-change" check of docs/architecture.md). Switching is a one-line change here.
 const BodyReference& BodyReferenceTracker::update(const VelocityCommand& c, const Vec3& measured_position,
                                                   double measured_yaw, const std::optional<GroundUnderFeet>& ground) {
   BodyReference& r = reference_;

@@ -1,4 +1,4 @@
-// Smoke runs of every experiment (config/experiments/*.yaml) through the real binary: the
+// Smoke runs of every experiment (config/experiments/*.yaml) as `quietstep sweep` runs them: the
 // first and the last run of each sweep, 1 s of walking, then the tables. Checks that the
 // sweep files load, the runs finish, and their outputs exist and parse.
 #include <gtest/gtest.h>
@@ -27,7 +27,6 @@ TEST_P(ExperimentSmoke, FirstAndLastRunsFinishAndTheTablesParse) {
   fs::remove_all(out);
   sweep.out_dir = out.string();
   SweepOptions options;
-  options.executable = QUIETSTEP_CLI;
   options.progress = false;
   const SweepResult result = runSweep(sweep, options);
   EXPECT_EQ(result.failed, 0);
