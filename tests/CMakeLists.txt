@@ -1,5 +1,24 @@
-# One GoogleTest executable per source folder: test_<folder> from tests/<folder>/*.cpp.
-function(quietstep_folder_test folder)
+# One GoogleTest executable per source folder: test_<folder> from tests/<folder>/*.cpp. Every test
+# carries two CTest labels, its folder and its tier:
+#   unit        math and logic against independent references (a few seconds in all per folder)
+#   closed_loop the controller in MuJoCo, the command line, the Go1 link over loopback UDP
+#   slow        the closed-loop tests of ~20 s each (the stairs course seeds, the Go1 end-to-end walk)
+# `make test` runs every tier; `make test-fast` all but slow (ctest -LE slow); `ctest -L unit` one tier.
+
+# Discovers the tests of `target` matching the gtest `filter` and labels them with `labels` (a list).
+# gtest_discover_tests cannot pass a list property (it splits its PROPERTIES on ';'), so the labels
+# are set by a small CTest include file that runs after the discovered tests' own.
+function(quietstep_discover target filter labels)
+  string(MAKE_C_IDENTIFIER "${target}_${filter}" list)
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 120 TEST_FILTER "${filter}" TEST_LIST ${list} ${ARGN})
+  set(script "${CMAKE_CURRENT_BINARY_DIR}/${list}_labels.cmake")
+  file(WRITE "${script}" "if(${list})\n  set_tests_properties(\${${list}} PROPERTIES LABELS \"${labels}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
+endfunction()
+
+# test_<folder>, its tests labelled "<folder>;<tier>"; those matching the gtest filter `slow_filter`
+# ("" = none) are labelled "<folder>;slow" instead.
+function(quietstep_tests folder tier slow_filter)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT sources)
     return()
@@ -8,35 +27,40 @@ function(quietstep_folder_test folder)
   target_link_libraries(test_${folder} PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main quietstep_warnings)
   target_include_directories(test_${folder} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${folder} PRIVATE QUIETSTEP_SOURCE_DIR="${QUIETSTEP_SOURCE_DIR}")
-  gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${folder})
+  if(slow_filter)
+    quietstep_discover(test_${folder} "-${slow_filter}" "${folder};${tier}")
+    quietstep_discover(test_${folder} "${slow_filter}" "${folder};slow")
+  else()
+    quietstep_discover(test_${folder} "*" "${folder};${tier}")
+  endif()
 endfunction()
 
-quietstep_folder_test(common qs_common)
-quietstep_folder_test(qp qs_qp)
-quietstep_folder_test(model qs_model)
-quietstep_folder_test(gait qs_gait)
-quietstep_folder_test(planning qs_planning)
-quietstep_folder_test(estimation qs_estimation qs_robot)
-quietstep_folder_test(safety qs_safety)
-quietstep_folder_test(mpc qs_mpc)
-quietstep_folder_test(wbc qs_wbc)
-quietstep_folder_test(robot qs_robot)
-quietstep_folder_test(go1 qs_go1)
-quietstep_folder_test(perception qs_perception qs_sim)
-quietstep_folder_test(behavior qs_behavior)
-quietstep_folder_test(control qs_control)
-quietstep_folder_test(sim qs_sim)
-quietstep_folder_test(experiments qs_experiments)
-quietstep_folder_test(viz qs_viz)
+quietstep_tests(common unit "" qs_common)
+quietstep_tests(qp unit "" qs_qp)
+quietstep_tests(model unit "" qs_model)
+quietstep_tests(gait unit "" qs_gait)
+quietstep_tests(planning unit "" qs_planning)
+quietstep_tests(estimation unit "" qs_estimation qs_robot)
+quietstep_tests(safety unit "" qs_safety)
+quietstep_tests(mpc unit "" qs_mpc)
+quietstep_tests(wbc unit "" qs_wbc)
+quietstep_tests(robot unit "" qs_robot)
+quietstep_tests(go1 unit "" qs_go1)
+quietstep_tests(perception unit "" qs_perception qs_sim)
+quietstep_tests(behavior unit "" qs_behavior)
+quietstep_tests(control unit "" qs_control)
+quietstep_tests(sim unit "" qs_sim)
+quietstep_tests(experiments unit "" qs_experiments)
+quietstep_tests(viz unit "" qs_viz)
 # Closed-loop tests: the whole controller in MuJoCo, lock-step and deterministic.
-quietstep_folder_test(closed_loop qs_experiments)
+quietstep_tests(closed_loop closed_loop "Seeds/StairGuideCourse.*" qs_experiments)
 # The command-line program, run as a user would.
-quietstep_folder_test(cli qs_experiments)
+quietstep_tests(cli closed_loop "" qs_experiments)
 target_compile_definitions(test_cli PRIVATE QUIETSTEP_CLI="$<TARGET_FILE:quietstep>")
 add_dependencies(test_cli quietstep)
 # The Go1 back-end end to end: `quietstep robot` against `quietstep emulate-go1` over loopback UDP.
-# Two real-time processes (~20 s): RUN_SERIAL so no other test competes for the cores, and a hard
-# timeout (the test also kills both processes itself).
+# Two real-time processes: RUN_SERIAL so no other test competes for the cores, and a hard timeout
+# (the tests also kill both processes themselves).
 file(GLOB hardware_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hardware/*.cpp)
 if(hardware_sources)
   add_executable(test_hardware ${hardware_sources})
@@ -45,5 +69,7 @@ if(hardware_sources)
   target_compile_definitions(test_hardware PRIVATE QUIETSTEP_SOURCE_DIR="${QUIETSTEP_SOURCE_DIR}"
                                                    QUIETSTEP_CLI="$<TARGET_FILE:quietstep>")
   add_dependencies(test_hardware quietstep)
-  gtest_discover_tests(test_hardware DISCOVERY_TIMEOUT 120 PROPERTIES LABELS hardware RUN_SERIAL TRUE TIMEOUT 120)
+  set(hardware_slow "Go1EndToEnd.WalksTenSecondsOverALossyLinkThenTheWatchdogDamps")
+  quietstep_discover(test_hardware "-${hardware_slow}" "hardware;closed_loop" PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
+  quietstep_discover(test_hardware "${hardware_slow}" "hardware;slow" PROPERTIES RUN_SERIAL TRUE TIMEOUT 120)
 endif()

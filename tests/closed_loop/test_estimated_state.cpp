@@ -5,19 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "quietstep/experiments/simulation_run.h"
+#include "support/scenarios.h"
 
 namespace quietstep::sim {
 namespace {
 
-// The make-run demo: the quiet profile (NMPC), 1.0 m/s for 20 s.
-RunOptions quietWalk(double duration = 20.0) {
-  RunOptions o;
-  o.controller.name = "nmpc";
-  o.controller.profile = "config/quiet.yaml";
-  o.speed = 1.0;
-  o.duration = duration;
-  return o;
-}
+using test::quietWalk;
 
 TEST(EstimatedState, KalmanFilterTracksTheTruthWhileWalking) {
   const RunOptions o = quietWalk();

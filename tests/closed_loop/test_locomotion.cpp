@@ -7,19 +7,12 @@
 
 #include "quietstep/experiments/simulation_run.h"
 #include "quietstep/sim/tick_sample.h"
+#include "support/scenarios.h"
 
 namespace quietstep::sim {
 namespace {
 
-RunOptions walking(double speed, double yaw_rate, double duration) {
-  RunOptions o;
-  o.controller.name = "cmpc";
-  o.speed = speed;
-  o.yaw_rate = yaw_rate;
-  o.duration = duration;
-  o.output_dir = "";
-  return o;
-}
+RunOptions walking(double speed, double yaw_rate, double duration) { return test::baselineWalk(speed, yaw_rate, duration); }
 
 TEST(ClosedLoop, StandsFiveSeconds) {
   RunOptions o = walking(0.0, 0.0, 5.0);

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "quietstep/experiments/simulation_run.h"
+#include "support/scenarios.h"
 
 namespace quietstep::sim {
 namespace {
@@ -17,13 +18,7 @@ namespace {
 constexpr double kAttitudeBound = 0.25;  // rad
 
 RunOptions slowTrot(const std::string& controller) {
-  RunOptions o;
-  o.controller.name = controller;
-  o.controller.profile = "config/quiet-swing0.3.yaml";
-  o.speed = 1.2;
-  o.duration = 20.0;
-  o.output_dir = "";
-  return o;
+  return test::profileWalk(controller, "config/quiet-swing0.3.yaml", 1.2, 20.0);
 }
 
 void expectBalanced(const experiments::RunSummary& s) {

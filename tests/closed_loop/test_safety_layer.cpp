@@ -17,6 +17,7 @@
 #include "quietstep/model/robot_model.h"
 #include "quietstep/robot/mujoco_robot.h"
 #include "quietstep/sim/session.h"
+#include "support/scenarios.h"
 #include "support/test_paths.h"
 
 namespace quietstep {
@@ -33,12 +34,7 @@ bool isDamping(const LowCommand& cmd, double kd) {
 // Walking at 1 m/s, the robot stops answering: the hardware loop reports the age of the
 // newest valid state, which now grows every tick. Damping follows within the timeout.
 TEST(SafetyLayer, LostCommunicationDampsAWalkingRobotWithinTheTimeout) {
-  sim::RunOptions o;
-  o.controller.name = "cmpc";
-  o.speed = 1.0;
-  o.duration = 3.0;
-  o.output_dir = "";
-  sim::Session session(o);
+  sim::Session session(test::baselineWalk(1.0, 0.0, 3.0));
   const double dt = session.config().control_dt;
   const double timeout = session.config().safety.comm_timeout;
   const double last_valid = session.timeline().walk_start + 1.5;  // the newest state that ever arrives

@@ -9,28 +9,12 @@
 #include "quietstep/sim/session.h"
 #include "quietstep/experiments/simulation_run.h"
 #include "quietstep/sim/tick_sample.h"
+#include "support/scenarios.h"
 
 namespace quietstep::sim {
 namespace {
 
-constexpr double kFootRadius = 0.023;
-
-RunOptions stairProfile() {
-  RunOptions o;
-  o.controller.name = "nmpc";
-  o.controller.profile = "config/stairs.yaml";
-  o.camera = true;
-  o.output_dir = "";
-  return o;
-}
-
-// The paper's user-study course, 1.5 m ahead, not jittered: flat, 3 steps of 13/60, landing, ramp down.
-TerrainSpec course() {
-  TerrainSpec t;
-  t.type = "course";
-  t.start = 1.5;
-  return t;
-}
+using test::stairProfile;
 
 // True ground height of the course at x (the structure is not rotated when not jittered).
 double courseHeight(const StairGeometry& g, double x) {
@@ -68,7 +52,7 @@ TEST(StairPerception, MapOfTheStairsIsAccurateWithinOneAndAHalfMetres) {
   RunOptions o = stairProfile();
   o.walk = false;
   o.duration = 1.0;
-  o.terrain = course();
+  o.terrain = test::stairCourse(0).terrain;
   o.terrain.start = 0.8;
   Session session(o);
   while (session.time() < session.timeline().walk_start + 0.8) session.tick({});
@@ -106,15 +90,7 @@ TEST(StairPerception, MapOfTheStairsIsAccurateWithinOneAndAHalfMetres) {
 class StairGuideCourse : public ::testing::TestWithParam<unsigned> {};
 
 TEST_P(StairGuideCourse, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
-  RunOptions o = stairProfile();
-  o.terrain = course();
-  if (GetParam() > 0) {
-    o.terrain.jitter = true;
-    o.terrain.seed = o.seed = o.camera_config.seed = GetParam();
-  }
-  o.speed = 0.6;
-  o.duration = 45.0;
-  o.operator_events = {{8.0, behavior::OperatorAction::kGo}, {28.0, behavior::OperatorAction::kGo}};
+  const RunOptions o = test::stairCourse(GetParam());
   const StairGeometry g = stairGeometry(o.terrain);
   bool checked_step_pause = false, checked_top_pause = false;
   const experiments::RunSummary s = experiments::runSimulation(o, [&](const TickSample& t) {
@@ -126,7 +102,7 @@ TEST_P(StairGuideCourse, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
       for (Leg leg : kAllLegs) {
         const int l = legIndex(leg);
         EXPECT_GT(t.truth->foot_normal_force[l], 0.0) << legName(leg) << " not in contact";
-        const double z = t.truth->foot_position_world[l].z() - kFootRadius;
+        const double z = t.truth->foot_position_world[l].z() - test::footRadius();
         if (isFront(leg))
           EXPECT_NEAR(z, g.rise, 0.01) << legName(leg) << " not on the first step";
         else
@@ -139,7 +115,7 @@ TEST_P(StairGuideCourse, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
       for (Leg leg : kAllLegs) {
         const int l = legIndex(leg);
         EXPECT_GT(t.truth->foot_normal_force[l], 0.0) << legName(leg);
-        EXPECT_NEAR(t.truth->foot_position_world[l].z() - kFootRadius, g.steps * g.rise, 0.01) << legName(leg);
+        EXPECT_NEAR(t.truth->foot_position_world[l].z() - test::footRadius(), g.steps * g.rise, 0.01) << legName(leg);
       }
     }
   });
