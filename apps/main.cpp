@@ -14,10 +14,10 @@
 #include "quietstep/common/paths.h"
 #include "quietstep/control/controller_config.h"
 #include "quietstep/control/controller_factory.h"
-#include "quietstep/sim/live_run.h"
 #include "quietstep/experiments/scenario.h"
 #include "quietstep/experiments/simulation_run.h"
 #include "quietstep/experiments/sweep.h"
+#include "quietstep/sim/live_run.h"
 #include "robot_commands.h"
 
 namespace {
@@ -93,7 +93,8 @@ int main(int argc, char** argv) {
   run->add_option("--push", options.push_force, "Sideways push at the trunk, N, lasting 0.01 s")->capture_default_str();
   run->add_option("--push-time", options.push_time, "Push time, s after walking starts")->capture_default_str();
   run->add_flag("--realtime", options.controller.realtime, "Run the MPC on its own thread (not deterministic)");
-  run->add_option("--estimator", options.controller.estimator, "State estimator: kalman, or ground-truth (the simulator's state)")
+  run->add_option("--estimator", options.controller.estimator,
+                  "State estimator: kalman, or ground-truth (the simulator's state)")
       ->capture_default_str();
   run->add_flag("--ideal-sensors", options.ideal_sensors,
                 "Exact sensors, no command delay, no motor torque-speed limit (default: Go1-like)");
@@ -120,8 +121,7 @@ int main(int argc, char** argv) {
   CLI::App* view = app.add_subcommand(
       "view", "Live MuJoCo window in real time; arrows: speed and yaw rate, space: stop, g: go (after a stair "
               "pause), p: pause, q: quit");
-  view->add_option("--controller", view_options.controller.name, "MPC strategy: " + controllers)
-      ->capture_default_str();
+  view->add_option("--controller", view_options.controller.name, "MPC strategy: " + controllers)->capture_default_str();
   view->add_option("--config", view_options.controller.profile,
                    "Controller YAML (default: config/quiet.yaml for nmpc, 'embedded' for the convex MPCs)");
   view->add_option("--scene", view_options.scene, "Scene name or MJCF path")->capture_default_str();

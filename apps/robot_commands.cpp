@@ -12,8 +12,8 @@
 
 #include "quietstep/behavior/operator_command.h"
 #include "quietstep/control/controller_factory.h"
-#include "quietstep/sim/go1_emulator.h"
 #include "quietstep/hardware/robot_run.h"
+#include "quietstep/sim/go1_emulator.h"
 
 namespace quietstep::apps {
 
@@ -127,7 +127,8 @@ void addRobotOptions(CLI::App& app, RobotCommands& r) {
   c->add_option("--cpu", o.cpu, "Pin the 500 Hz loop to this CPU (-1: no pinning)")->capture_default_str();
   c->add_option("--mpc-priority", o.controller.mpc_thread_priority, "SCHED_FIFO priority of the MPC thread (0: normal)")
       ->capture_default_str();
-  c->add_option("--mpc-cpu", o.controller.mpc_thread_cpu, "Pin the MPC thread to this CPU (-1: no pinning)")->capture_default_str();
+  c->add_option("--mpc-cpu", o.controller.mpc_thread_cpu, "Pin the MPC thread to this CPU (-1: no pinning)")
+      ->capture_default_str();
   c->add_option("--command-port", o.command_port, "UDP command socket on 127.0.0.1 (0: off)")->capture_default_str();
   c->add_option("--speed", o.speed, "Initial forward speed target, m/s")->capture_default_str();
   c->add_flag("--start", o.start, "Request the stand-up at once (as the `start` command)");

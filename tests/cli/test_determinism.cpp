@@ -23,8 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 
 // Wall-clock measurements: the only fields allowed to differ between runs.
-const std::set<std::string> kTimingKeys = {"wall_time_s", "mpc_solve_ms_median", "mpc_solve_ms_p99",
-                                           "mpc_solve_time_mean_ms", "mpc_solve_time_max_ms", "wbc_time_mean_ms"};
+const std::set<std::string> kTimingKeys = {"wall_time_s",           "mpc_solve_ms_median",
+                                           "mpc_solve_ms_p99",      "mpc_solve_time_mean_ms",
+                                           "mpc_solve_time_max_ms", "wbc_time_mean_ms"};
 const std::set<std::string> kTimingColumns = {"mpc_solve_ms", "wbc_ms"};
 
 // The E1 scenario (the NMPC at 1.2 m/s under the handler's drag with a push 10 s in), shortened.
@@ -83,11 +84,12 @@ TEST(Determinism, InProcessCommandLineAndSweepGiveTheSameRun) {
   const RunSummary summary = runSimulation(in_process);
   ASSERT_FALSE(summary.fell) << summary.failure_reason;
 
-  const test::CliResult run = test::runCli("run --scenario " + scenario + " --duration 4 --out " + (root / "cli").string());
+  const test::CliResult run =
+      test::runCli("run --scenario " + scenario + " --duration 4 --out " + (root / "cli").string());
   ASSERT_EQ(run.status, 0) << run.out;
 
-  std::ofstream(root / "sweep.yaml") << "name: determinism\nbase: " << scenario << "\nout: " << (root / "sweep").string()
-                                     << "\nmatrix:\n  duration: [4]\n";
+  std::ofstream(root / "sweep.yaml") << "name: determinism\nbase: " << scenario
+                                     << "\nout: " << (root / "sweep").string() << "\nmatrix:\n  duration: [4]\n";
   const test::CliResult sweep = test::runCli("sweep " + (root / "sweep.yaml").string() + " --jobs 1");
   ASSERT_EQ(sweep.status, 0) << sweep.out;
 

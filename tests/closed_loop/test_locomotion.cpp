@@ -12,7 +12,9 @@
 namespace quietstep::sim {
 namespace {
 
-RunOptions walking(double speed, double yaw_rate, double duration) { return test::baselineWalk(speed, yaw_rate, duration); }
+RunOptions walking(double speed, double yaw_rate, double duration) {
+  return test::baselineWalk(speed, yaw_rate, duration);
+}
 
 TEST(ClosedLoop, StandsFiveSeconds) {
   RunOptions o = walking(0.0, 0.0, 5.0);

@@ -46,7 +46,8 @@ TEST(SafetyLayer, LostCommunicationDampsAWalkingRobotWithinTheTimeout) {
     const Mode mode = session.controller().mode();
     if (mode == Mode::kStandUp && stand_up_start < 0.0) stand_up_start = t;
     if (t <= last_valid) {
-      ASSERT_FALSE(session.controller().stats().tripped()) << "t " << t << ": " << session.controller().stats().fault_detail;
+      ASSERT_FALSE(session.controller().stats().tripped())
+          << "t " << t << ": " << session.controller().stats().fault_detail;
       ASSERT_EQ(session.fallReason(), "") << "t " << t;
     }
     if (mode == Mode::kDamping) {

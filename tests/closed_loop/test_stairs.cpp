@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "quietstep/sim/session.h"
 #include "quietstep/experiments/simulation_run.h"
+#include "quietstep/sim/session.h"
 #include "quietstep/sim/tick_sample.h"
 #include "support/scenarios.h"
 

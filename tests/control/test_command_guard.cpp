@@ -8,10 +8,10 @@
 #include <string>
 
 #include "quietstep/common/config_reader.h"
-#include "quietstep/safety/command_guard.h"
-#include "quietstep/control/locomotion_controller.h"
 #include "quietstep/control/controller_factory.h"
+#include "quietstep/control/locomotion_controller.h"
 #include "quietstep/model/robot_model.h"
+#include "quietstep/safety/command_guard.h"
 #include "support/scripted_estimator.h"
 #include "support/test_paths.h"
 

@@ -57,7 +57,7 @@ TEST(ControllerConfig, RejectsBadValuesNamingTheKey) {
   expectErrorMentions("body_heigth: 0.3", "body_heigth");  // typo: unknown key
   expectErrorMentions("cmpc: {weights: {pitch: [1]}}", "cmpc.weights.pitch");
   expectErrorMentions("mpc: {friction_coefficient: 0.4}", "mpc.friction_coefficient");  // one key: the root's
-  expectErrorMentions("kalman: {foot_radius: 0.02}", "kalman.foot_radius");            // the model's
+  expectErrorMentions("kalman: {foot_radius: 0.02}", "kalman.foot_radius");             // the model's
   expectErrorMentions("gait: [1, 2]", "gait");
   expectErrorMentions("mpc: {horizon: [", "invalid YAML");
 }

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "quietstep/control/locomotion_controller.h"
 #include "quietstep/control/controller_factory.h"
+#include "quietstep/control/locomotion_controller.h"
 #include "quietstep/model/robot_model.h"
 #include "support/scripted_estimator.h"
 #include "support/test_paths.h"

@@ -12,14 +12,14 @@ namespace quietstep::experiments {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDt = 0.002;          // s, control period
-constexpr double kWalkStart = 2.0;     // s, simulation time
-constexpr double kSteadyStart = 1.0;   // s of walking phase
-constexpr int kWalkTicks = 5000;       // 10 s
+constexpr double kDt = 0.002;                        // s, control period
+constexpr double kWalkStart = 2.0;                   // s, simulation time
+constexpr double kSteadyStart = 1.0;                 // s of walking phase
+constexpr int kWalkTicks = 5000;                     // 10 s
 constexpr double kSpeed = 0.5, kSpeedWobble = 0.05;  // m/s: vx = 0.5 + 0.05 sin(2π 2 t)
-constexpr double kRollRate = 0.3;      // rad/s amplitude at 1.5 Hz
-constexpr double kTilt = 0.05;         // rad, constant roll
-constexpr double kHeave = 0.004;       // m amplitude of a 3 Hz vertical bob
+constexpr double kRollRate = 0.3;                    // rad/s amplitude at 1.5 Hz
+constexpr double kTilt = 0.05;                       // rad, constant roll
+constexpr double kHeave = 0.004;                     // m amplitude of a 3 Hz vertical bob
 const double kHeaveOmega = 2.0 * kPi * 3.0;
 
 std::string jsonLine(const std::string& json, const std::string& key) {
@@ -106,10 +106,10 @@ TEST_F(SyntheticRun, GaitAndImpactFieldsHaveTheirKnownValues) {
   EXPECT_EQ(jsonLine(json, "torque_ripple_db"), "\"torque_ripple_db\": null,");
   EXPECT_EQ(jsonLine(json, "touchdowns"), "\"touchdowns\": 80,");
   EXPECT_EQ(jsonLine(json, "step_frequency_hz"), "\"step_frequency_hz\": 2,");
-  for (const char* key : {"touchdown_speed_mean_mps", "touchdown_speed_p95_mps", "impact_noise_proxy_db",
-                          "impact_peak_db", "stride_length_m", "forward_velocity_rms_error_mps",
-                          "forward_velocity_oscillation_mps", "peak_roll_rate_radps", "peak_pitch_rate_radps",
-                          "orientation_error_rms_rad", "force_rate_db", "vertical_accel_rms_mps2"})
+  for (const char* key :
+       {"touchdown_speed_mean_mps", "touchdown_speed_p95_mps", "impact_noise_proxy_db", "impact_peak_db",
+        "stride_length_m", "forward_velocity_rms_error_mps", "forward_velocity_oscillation_mps", "peak_roll_rate_radps",
+        "peak_pitch_rate_radps", "orientation_error_rms_rad", "force_rate_db", "vertical_accel_rms_mps2"})
     EXPECT_FALSE(jsonLine(json, key).empty()) << key;
 }
 

@@ -74,39 +74,52 @@ failure: {max_tilt: 0.8}
 }
 
 TEST(Scenario, ErrorsNameTheKey) {
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("speed: 1"), "f.yaml"); }).find("'speed'"), std::string::npos);
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("controller: mpc9"), "f.yaml"); }).find("controller"),
+  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("speed: 1"), "f.yaml"); }).find("'speed'"),
             std::string::npos);
-  const std::string range = configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("command: {vx: 9}"), "f.yaml"); });
+  EXPECT_NE(
+      configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("controller: mpc9"), "f.yaml"); }).find("controller"),
+      std::string::npos);
+  const std::string range =
+      configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("command: {vx: 9}"), "f.yaml"); });
   EXPECT_NE(range.find("command.vx"), std::string::npos) << range;
   EXPECT_NE(range.find("f.yaml"), std::string::npos) << range;
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("disturbances: {drag: {force: 25, angel: 3}}"), "f"); })
-                .find("disturbances.drag.angel"),
+  EXPECT_NE(configErrorOf([] {
+              experiments::scenarioFromYaml(YAML::Load("disturbances: {drag: {force: 25, angel: 3}}"), "f");
+            }).find("disturbances.drag.angel"),
             std::string::npos);
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("sensor_faults: [{kind: gremlin}]"), "f"); }).find("kind"),
+  EXPECT_NE(configErrorOf([] {
+              experiments::scenarioFromYaml(YAML::Load("sensor_faults: [{kind: gremlin}]"), "f");
+            }).find("kind"),
             std::string::npos);
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("command: [{t: 1}, {t: 0}]"), "f"); }).find("increase"),
+  EXPECT_NE(configErrorOf([] {
+              experiments::scenarioFromYaml(YAML::Load("command: [{t: 1}, {t: 0}]"), "f");
+            }).find("increase"),
             std::string::npos);
   // Operator cues, the camera, the stair terrain.
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("operator: [{t: 1, command: jump}]"), "f"); })
-                .find("operator[0].command"),
+  EXPECT_NE(configErrorOf([] {
+              experiments::scenarioFromYaml(YAML::Load("operator: [{t: 1, command: jump}]"), "f");
+            }).find("operator[0].command"),
             std::string::npos);
   EXPECT_NE(configErrorOf([] {
               experiments::scenarioFromYaml(YAML::Load("operator: [{t: 5, command: go}, {t: 2, command: stop}]"), "f");
             }).find("operator[1].t"),
             std::string::npos);
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("operator: {t: 1}"), "f"); }).find("operator must be a list"),
+  EXPECT_NE(configErrorOf([] {
+              experiments::scenarioFromYaml(YAML::Load("operator: {t: 1}"), "f");
+            }).find("operator must be a list"),
             std::string::npos);
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("camera: {enabled: true, fps: 30}"), "f"); })
-                .find("camera.fps"),
+  EXPECT_NE(configErrorOf([] {
+              experiments::scenarioFromYaml(YAML::Load("camera: {enabled: true, fps: 30}"), "f");
+            }).find("camera.fps"),
             std::string::npos);
-  EXPECT_NE(configErrorOf([] { experiments::scenarioFromYaml(YAML::Load("terrain: {type: stairs, rise: 0.5}"), "f"); })
-                .find("terrain.rise"),
+  EXPECT_NE(configErrorOf([] {
+              experiments::scenarioFromYaml(YAML::Load("terrain: {type: stairs, rise: 0.5}"), "f");
+            }).find("terrain.rise"),
             std::string::npos);
-  const sim::RunOptions o = experiments::scenarioFromYaml(
-      YAML::Load("camera: {enabled: true, rate: 15}\noperator: [{t: 8, command: go}]\n"
-                 "terrain: {type: course, rise: 0.12, tread: 0.5, jitter: true}"),
-      "f");
+  const sim::RunOptions o =
+      experiments::scenarioFromYaml(YAML::Load("camera: {enabled: true, rate: 15}\noperator: [{t: 8, command: go}]\n"
+                                               "terrain: {type: course, rise: 0.12, tread: 0.5, jitter: true}"),
+                                    "f");
   EXPECT_TRUE(o.camera);
   EXPECT_DOUBLE_EQ(o.camera_config.rate, 15.0);
   ASSERT_EQ(o.operator_events.size(), 1u);
@@ -131,8 +144,8 @@ class SweepTest : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     std::ofstream(dir_ / "base.yaml") << "name: base\nduration: 1\ncommand: {vx: 0.5}\n";
-    std::ofstream(dir_ / "sweep.yaml") << "name: t\nbase: " << (dir_ / "base.yaml").string() << "\nout: "
-                                       << (dir_ / "out").string()
+    std::ofstream(dir_ / "sweep.yaml") << "name: t\nbase: " << (dir_ / "base.yaml").string()
+                                       << "\nout: " << (dir_ / "out").string()
                                        << "\nmatrix:\n  controller: [cmpc-fast, nmpc]\n"
                                           "  speed:\n    - {label: slow, command.vx: 0.6}\n"
                                           "    - {label: fast, command.vx: 1.2, duration: 2}\n";

@@ -215,7 +215,7 @@ TEST_F(FootstepPlannerTest, TheGroundUnderAStanceFootIsWhereItTouchedDown) {
   planner_.reset(0.0, feet);
   planner_.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
   ASSERT_NEAR(planner_.target(Leg::FL).touchdown_world.z(), 0.15, 1e-12);  // aimed at the tread
-  feet[legIndex(Leg::FL)].x() = 0.05;                                       // but lands before the riser
+  feet[legIndex(Leg::FL)].x() = 0.05;                                      // but lands before the riser
   planner_.update(0.26, feet, Vec4::Zero(), movingBody(0.0));
   ASSERT_TRUE(planner_.target(Leg::FL).stance);
   EXPECT_NEAR(planner_.groundHeight(Leg::FL), 0.0, 1e-12);

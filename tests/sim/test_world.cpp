@@ -85,7 +85,8 @@ TEST(Terrain, EachTypeLoadsWithTheRobotAndItsKeyframes) {
     TerrainSpec spec;
     spec.type = type;
     spec.count = 7;
-    const std::string path = writeTerrainScene(spec, (dir / ("qs_terrain_" + type + "_" + std::to_string(::getpid()) + ".xml")).string());
+    const std::string path =
+        writeTerrainScene(spec, (dir / ("qs_terrain_" + type + "_" + std::to_string(::getpid()) + ".xml")).string());
     LoadedModel model(path);
     ASSERT_NE(model.m, nullptr) << type;
     const int free_boxes = type == "boxes" ? 7 : 0;
@@ -128,7 +129,8 @@ TEST(Terrain, StairCourseSurfaceMatchesItsGeometry) {
   TerrainSpec spec;
   spec.type = "course";
   const fs::path dir = fs::temp_directory_path();
-  const std::string path = writeTerrainScene(spec, (dir / ("qs_course_" + std::to_string(::getpid()) + ".xml")).string());
+  const std::string path =
+      writeTerrainScene(spec, (dir / ("qs_course_" + std::to_string(::getpid()) + ".xml")).string());
   LoadedModel model(path);
   ASSERT_NE(model.m, nullptr);
   mjData* d = mj_makeData(model.m);
@@ -144,7 +146,8 @@ TEST(Terrain, StairCourseSurfaceMatchesItsGeometry) {
   constexpr double kTextPrecision = 1e-5;
   const double top = g.steps * g.rise, ramp_start = g.start + (g.steps - 1) * g.tread + g.landing;
   EXPECT_NEAR(surface(g.start - 0.1), 0.0, kTextPrecision);
-  for (int k = 0; k + 1 < g.steps; ++k) EXPECT_NEAR(surface(g.start + (k + 0.5) * g.tread), (k + 1) * g.rise, kTextPrecision);
+  for (int k = 0; k + 1 < g.steps; ++k)
+    EXPECT_NEAR(surface(g.start + (k + 0.5) * g.tread), (k + 1) * g.rise, kTextPrecision);
   EXPECT_NEAR(surface(ramp_start - 0.1), top, kTextPrecision);
   EXPECT_NEAR(surface(ramp_start + 0.5), top - 0.5 * std::tan(g.ramp_slope), kTextPrecision);
   EXPECT_NEAR(surface(ramp_start + top / std::tan(g.ramp_slope) + 0.3), 0.0, kTextPrecision);

@@ -34,7 +34,9 @@ inline sim::RunOptions profileWalk(const std::string& controller, const std::str
 }
 
 // The `make run` demo: the quiet profile (NMPC, config/quiet.yaml) at 1.0 m/s.
-inline sim::RunOptions quietWalk(double duration = 20.0) { return profileWalk("nmpc", "config/quiet.yaml", 1.0, duration); }
+inline sim::RunOptions quietWalk(double duration = 20.0) {
+  return profileWalk("nmpc", "config/quiet.yaml", 1.0, duration);
+}
 
 // The stair profile (config/stairs.yaml) with the simulated D435 feeding its map.
 inline sim::RunOptions stairProfile() {

@@ -378,8 +378,7 @@ TEST_F(WbicTest, ForcesOutsideThePyramidAreBroughtBackIntoIt) {
   const WbicResult r = wbic.solve(model_, contacts, controllerTasks(model_, s, contacts), f_mpc);
   expectPhysicallyConsistent(model_, dynamics_, s, contacts, params, r);
   // Each foot's violated constraint ends up active.
-  EXPECT_NEAR(r.forces_world[footBlock(Leg::FR)], kMu * r.forces_world[footBlock(Leg::FR) + 2],
-              1e-6);
+  EXPECT_NEAR(r.forces_world[footBlock(Leg::FR)], kMu * r.forces_world[footBlock(Leg::FR) + 2], 1e-6);
   EXPECT_NEAR(r.forces_world[footBlock(Leg::FL) + 2], params.max_normal_force, 1e-6);
 }
 

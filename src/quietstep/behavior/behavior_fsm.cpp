@@ -45,7 +45,6 @@ bool BehaviorFsm::update(double t, const BehaviorInputs& in) {
   return mode_ != before;
 }
 
-
 void describe(SettingsVisitor& v, BehaviorSettings& s) {
   v.field("min_stand_time", s.min_stand_time, {0.0, 10.0}, "s standing before walking may start");
 }

@@ -187,9 +187,9 @@ void StairGuide::latchFloor(const StairObservation& obs) {
   floor_known_ = true;
 }
 
-
 void describe(SettingsVisitor& v, StairGuideSettings& s) {
-  v.field("approach_distance", s.approach_distance, {0.2, 3.0}, "m from the front feet: slow down when a step is this close");
+  v.field("approach_distance", s.approach_distance, {0.2, 3.0},
+          "m from the front feet: slow down when a step is this close");
   v.field("approach_speed", s.approach_speed, {0.05, 1.0}, "m/s while approaching the first step");
   v.field("step_on_distance", s.step_on_distance, {0.05, 1.0}, "m from the front feet: stop, then step on");
   v.field("climb_speed", s.climb_speed, {0.05, 1.0}, "m/s on the stairs");

@@ -25,7 +25,6 @@ const planning::VelocityCommand& VelocityCommandFilter::update(const planning::V
   return current_;
 }
 
-
 void describe(SettingsVisitor& v, VelocityLimits& s) {
   v.field("max_vx", s.max_vx, {0.0, 4.0}, "m/s, |forward|");
   v.field("max_vy", s.max_vy, {0.0, 2.0}, "m/s, |lateral|");

@@ -1,8 +1,8 @@
 #pragma once
 // Rate-limited velocity command: the operator's target is approached at bounded
 // acceleration, so a step in the command never becomes a jerk at the harness.
-#include "quietstep/planning/body_reference.h"
 #include "quietstep/common/settings.h"
+#include "quietstep/planning/body_reference.h"
 
 namespace quietstep::behavior {
 

@@ -19,7 +19,9 @@ std::string shortest(double value) {
   return std::string(buffer, result.ptr);
 }
 
-std::string vectorText(const Vec3& v) { return "[" + shortest(v[0]) + ", " + shortest(v[1]) + ", " + shortest(v[2]) + "]"; }
+std::string vectorText(const Vec3& v) {
+  return "[" + shortest(v[0]) + ", " + shortest(v[1]) + ", " + shortest(v[2]) + "]";
+}
 
 std::string rangeText(double min, double max) { return "[" + shortest(min) + ", " + shortest(max) + "]"; }
 

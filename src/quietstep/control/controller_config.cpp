@@ -17,7 +17,8 @@ void describe(SettingsVisitor& v, TerrainSettings& s) {
   group(v, "foothold_search", s.foothold_search, "steppable footholds (perception/foothold_search.h)");
   group(v, "guide", s.guide, "the stair behaviour (behavior/stair_guide.h)");
   group(v, "stair_gait", s.stair_gait, "the gait on the stairs (trot or walk)");
-  v.field("stair_min_normal_force", s.stair_min_normal_force, {0.0, 30.0}, "N per stance foot in the MPC on the stairs");
+  v.field("stair_min_normal_force", s.stair_min_normal_force, {0.0, 30.0},
+          "N per stance foot in the MPC on the stairs");
   group(v, "stair_stance_gains", s.stair_stance_gains, "joint gains of stance legs on the stairs");
   group(v, "stair_swing_gains", s.stair_swing_gains, "joint gains of swing legs on the stairs");
 }

@@ -10,12 +10,9 @@
 #include "quietstep/behavior/stair_guide.h"
 #include "quietstep/behavior/velocity_command.h"
 #include "quietstep/common/settings.h"
-#include "quietstep/planning/footstep_planner.h"
 #include "quietstep/control/joint_gains.h"
-#include "quietstep/safety/safety_settings.h"
 #include "quietstep/control/stand_up.h"
 #include "quietstep/estimation/linear_kalman_filter.h"
-#include "quietstep/safety/sensor_check.h"
 #include "quietstep/gait/gait_schedule.h"
 #include "quietstep/mpc/convex_mpc.h"
 #include "quietstep/mpc/mpc_settings.h"
@@ -23,7 +20,10 @@
 #include "quietstep/perception/elevation_map.h"
 #include "quietstep/perception/foothold_search.h"
 #include "quietstep/planning/foothold_planner.h"
+#include "quietstep/planning/footstep_planner.h"
 #include "quietstep/planning/swing_trajectory.h"
+#include "quietstep/safety/safety_settings.h"
+#include "quietstep/safety/sensor_check.h"
 #include "quietstep/wbc/wbic.h"
 
 namespace quietstep::control {

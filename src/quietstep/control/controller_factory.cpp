@@ -66,7 +66,8 @@ std::unique_ptr<mpc::MpcRunner> makeMpcRunner(const ControllerSpec& spec, const 
       canonical(spec.name) == "cmpc-fixed" ? mpc::MpcSchedule::kFixedRate : mpc::MpcSchedule::kAsFastAsPossible;
   runner.update_period = config.mpc.dt;
   runner.latency = config.mpc.latency;
-  runner.latency_model = config.mpc.latency_model == "measured" ? mpc::LatencyModel::kMeasured : mpc::LatencyModel::kFixed;
+  runner.latency_model =
+      config.mpc.latency_model == "measured" ? mpc::LatencyModel::kMeasured : mpc::LatencyModel::kFixed;
   runner.realtime = spec.realtime;
   runner.thread_priority = spec.mpc_thread_priority;
   runner.thread_cpu = spec.mpc_thread_cpu;
@@ -75,8 +76,8 @@ std::unique_ptr<mpc::MpcRunner> makeMpcRunner(const ControllerSpec& spec, const 
 
 std::unique_ptr<LocomotionController> makeController(const ControllerSpec& spec, const ControllerConfig& config,
                                                      estimation::GroundTruthEstimator::TruthSource truth) {
-  auto model = std::make_shared<model::RobotModel>(projectPath(spec.robot_model.empty() ? "models/go1/go1.xml"
-                                                                                        : spec.robot_model));
+  auto model = std::make_shared<model::RobotModel>(
+      projectPath(spec.robot_model.empty() ? "models/go1/go1.xml" : spec.robot_model));
   auto estimator = makeEstimator(spec, config, *model, std::move(truth));
   return std::make_unique<LocomotionController>(config, model, std::move(estimator), makeMpcRunner(spec, config));
 }

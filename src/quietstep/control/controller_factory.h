@@ -19,7 +19,7 @@ namespace quietstep::control {
 
 // Which controller to build and how to run its MPC.
 struct ControllerSpec {
-  std::string name = "nmpc";         // MPC strategy (mpcSolverNames())
+  std::string name = "nmpc";  // MPC strategy (mpcSolverNames())
   // Controller YAML on the embedded defaults: "" = the strategy's default profile (defaultProfile),
   // kEmbeddedProfile = the embedded defaults themselves. Relative paths are the project's.
   std::string profile{};

@@ -20,7 +20,8 @@ constexpr double kHaltSpeed = 0.05;        // m/s: a stopping robot plants its f
 constexpr double kHaltYawRate = 0.1;       // rad/s
 
 // The nominal footholds: under the hips, outside the thighs (the model's leg geometry).
-planning::FootholdPlanner makeFootholdPlanner(const model::RobotModel& model, const planning::FootholdSettings& settings) {
+planning::FootholdPlanner makeFootholdPlanner(const model::RobotModel& model,
+                                              const planning::FootholdSettings& settings) {
   std::array<Vec3, kNumLegs> nominal;
   for (Leg leg : kAllLegs) {
     const model::LegGeometry& g = model.legGeometry(leg);
@@ -293,8 +294,9 @@ LowCommand LocomotionPipeline::jointCommand(const wbc::WbicResult& result, const
   const bool stairs = stair_decision_.stair_gains;
   for (Leg leg : kAllLegs) {
     const bool in_stance = stance[legIndex(leg)];
-    const JointGains& gains = stairs ? (in_stance ? config_.terrain.stair_stance_gains : config_.terrain.stair_swing_gains)
-                                     : (in_stance ? config_.stance_gains : config_.swing_gains);
+    const JointGains& gains = stairs
+                                  ? (in_stance ? config_.terrain.stair_stance_gains : config_.terrain.stair_swing_gains)
+                                  : (in_stance ? config_.stance_gains : config_.swing_gains);
     for (JointRole role : kAllJointRoles) {
       const int i = jointIndex(leg, role);
       JointCommand& j = cmd.joints[i];

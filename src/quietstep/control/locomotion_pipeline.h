@@ -36,7 +36,7 @@ namespace quietstep::control {
 // The trunk's measured pose, its roll-pitch-yaw computed once per tick.
 struct MeasuredPose {
   Vec3 position_world = Vec3::Zero();
-  double yaw = 0.0, pitch = 0.0;  // rad
+  double yaw = 0.0, pitch = 0.0;       // rad
   Vec3 heading_world = Vec3::UnitX();  // the forward direction on the ground plane (unit)
 };
 MeasuredPose measuredPose(const RobotState& state);
@@ -46,10 +46,10 @@ struct LocomotionTick {
   double t = 0.0;
   const RobotState* state = nullptr;
   MeasuredPose pose;
-  bool walking = false;      // the mode is walk (else stand)
-  bool walk_wanted = false;  // the operator wants to walk and the stair behaviour does not pause
-  double mode_start = 0.0;   // s, when the mode was entered
-  planning::VelocityCommand target;  // the operator's
+  bool walking = false;                      // the mode is walk (else stand)
+  bool walk_wanted = false;                  // the operator wants to walk and the stair behaviour does not pause
+  double mode_start = 0.0;                   // s, when the mode was entered
+  planning::VelocityCommand target;          // the operator's
   const LowCommand* last_command = nullptr;  // held while the first plan of a mode is in flight
 };
 
@@ -105,7 +105,7 @@ class LocomotionPipeline {
   std::shared_ptr<model::RobotModel> model_;
   std::unique_ptr<mpc::MpcRunner> mpc_runner_;
   double foot_radius_;
-  double mass_ = 0.0;                      // the single rigid body, from the model at the stand pose
+  double mass_ = 0.0;  // the single rigid body, from the model at the stand pose
   Mat3 inertia_body_ = Mat3::Identity();
   behavior::VelocityCommandFilter command_filter_;
   planning::BodyReferenceTracker body_;

@@ -5,10 +5,10 @@
 #include <optional>
 #include <vector>
 
-#include "quietstep/planning/footstep_planner.h"
 #include "quietstep/perception/elevation_map.h"
 #include "quietstep/perception/foothold_search.h"
 #include "quietstep/perception/point_cloud.h"
+#include "quietstep/planning/footstep_planner.h"
 
 namespace quietstep::control {
 

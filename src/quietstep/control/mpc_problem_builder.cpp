@@ -4,7 +4,8 @@
 
 namespace quietstep::control {
 
-mpc::MpcProblem buildMpcProblem(const MpcProblemInputs& in, const planning::FootstepPlanner& footsteps, const planning::BodyMotion& body) {
+mpc::MpcProblem buildMpcProblem(const MpcProblemInputs& in, const planning::FootstepPlanner& footsteps,
+                                const planning::BodyMotion& body) {
   mpc::MpcProblem p;
   p.time = in.time;
   p.dt = in.dt;

@@ -2,8 +2,8 @@
 // Builds the MPC problem of one update from the state, the desired body motion and
 // the footstep plan. The MPC works on the COM; the controller on the trunk origin:
 // the COM offset (trunk frame) converts between the two.
-#include "quietstep/planning/footstep_planner.h"
 #include "quietstep/mpc/mpc_problem.h"
+#include "quietstep/planning/footstep_planner.h"
 
 namespace quietstep::control {
 
@@ -21,6 +21,7 @@ struct MpcProblemInputs {
   mpc::SrbParams params;
 };
 
-mpc::MpcProblem buildMpcProblem(const MpcProblemInputs& in, const planning::FootstepPlanner& footsteps, const planning::BodyMotion& body);
+mpc::MpcProblem buildMpcProblem(const MpcProblemInputs& in, const planning::FootstepPlanner& footsteps,
+                                const planning::BodyMotion& body);
 
 }  // namespace quietstep::control

@@ -36,7 +36,6 @@ LowCommand StandUp::command(double t) const {
   return cmd;
 }
 
-
 void describe(SettingsVisitor& v, StandUpSettings& s) {
   v.field("duration", s.duration, {0.2, 10.0}, "s");
   v.field("kp", s.kp, {1.0, 500.0}, "N m/rad, joint stiffness while standing up");

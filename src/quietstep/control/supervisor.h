@@ -19,8 +19,8 @@ namespace quietstep::control {
 
 // What the locomotion side tells the mode machine.
 struct LocomotionStatus {
-  bool stair_stop = false;    // the stair behaviour pauses the walk
-  bool feet_settled = true;   // every foot is down after a halt (walk -> stand waits for it)
+  bool stair_stop = false;   // the stair behaviour pauses the walk
+  bool feet_settled = true;  // every foot is down after a halt (walk -> stand waits for it)
 };
 
 class Supervisor {

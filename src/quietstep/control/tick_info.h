@@ -39,13 +39,13 @@ struct ControllerStats {
   behavior::Mode mode = behavior::Mode::kPassive;
   safety::SafetyFault fault = safety::SafetyFault::kNone;  // the first trip (kNone: not tripped)
   std::string fault_detail;                                // its cause
-  bool sensors_verified = false;  // the start gate has seen safety.start_samples sane samples
-  std::string start_detail;       // why the start gate still waits ("" once verified)
-  long sensor_rejections = 0;     // samples the sensor check rejected, in all
-  int consecutive_rejections = 0; // ... in a row, up to the last sample
+  bool sensors_verified = false;                           // the start gate has seen safety.start_samples sane samples
+  std::string start_detail;                                // why the start gate still waits ("" once verified)
+  long sensor_rejections = 0;                              // samples the sensor check rejected, in all
+  int consecutive_rejections = 0;                          // ... in a row, up to the last sample
   std::array<long, safety::kNumSensorIssues> sensor_issues{};  // per safety::SensorIssue
   int mpc_updates = 0, mpc_failures = 0;
-  std::string mpc_thread_error;   // "" unless the real-time MPC thread got no priority or CPU
+  std::string mpc_thread_error;  // "" unless the real-time MPC thread got no priority or CPU
 
   bool tripped() const { return fault != safety::SafetyFault::kNone; }
   long count(safety::SensorIssue issue) const { return sensor_issues[static_cast<int>(issue)]; }

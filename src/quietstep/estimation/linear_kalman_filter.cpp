@@ -108,7 +108,8 @@ struct LinearKalmanFilter::Filter {
 namespace {
 
 // Leg measurements relative to the IMU point (the filter's base point, see the header).
-std::array<LegMeasurement, kNumLegs> measureLegs(const SensorData& s, const std::array<model::LegGeometry, kNumLegs>& legs,
+std::array<LegMeasurement, kNumLegs> measureLegs(const SensorData& s,
+                                                 const std::array<model::LegGeometry, kNumLegs>& legs,
                                                  const Vec3& imu_body, const KalmanFilterSettings& c) {
   const Mat3 R = s.imu_orientation.normalized().toRotationMatrix();
   std::array<LegMeasurement, kNumLegs> out;
@@ -168,8 +169,8 @@ void applyH(const Matrix& M, const std::array<int, kNumLegs>& feet, int n_feet, 
 
 // The measurement update. Returns false if the innovation covariance is not positive definite.
 bool correct(Vec18& x, Mat18& P, const std::array<LegMeasurement, kNumLegs>& legs,
-             const std::array<double, kNumLegs>& ground_height, const std::array<bool, kNumLegs>& used, const std::array<double, kNumLegs>& noise_factor,
-             const KalmanFilterSettings& c) {
+             const std::array<double, kNumLegs>& ground_height, const std::array<bool, kNumLegs>& used,
+             const std::array<double, kNumLegs>& noise_factor, const KalmanFilterSettings& c) {
   std::array<int, kNumLegs> feet{};
   int n_feet = 0;
   for (int l = 0; l < kNumLegs; ++l)
@@ -238,12 +239,13 @@ void symmetrise(Mat18& P) { P = 0.5 * (P + P.transpose()).eval(); }
 // `imu_offset_world` = R r_imu and `imu_velocity_world` = R (w x r_imu): the configured start
 // and the rest are the trunk origin's, the filter's base point is the IMU.
 void initialiseOnFlatGround(Vec18& x, Mat18& P, const std::array<LegMeasurement, kNumLegs>& legs,
-                            const Vec3& imu_offset_world, const Vec3& imu_velocity_world, const KalmanFilterSettings& c) {
+                            const Vec3& imu_offset_world, const Vec3& imu_velocity_world,
+                            const KalmanFilterSettings& c) {
   double mean_foot_z_rel = 0.0;
   for (const LegMeasurement& leg : legs) mean_foot_z_rel += leg.foot_minus_base_world.z() / kNumLegs;
   x.setZero();
-  x.segment<3>(kPosition) = Vec3(c.initial_position_x + imu_offset_world.x(), c.initial_position_y + imu_offset_world.y(),
-                                 legs[0].foot_radius - mean_foot_z_rel);
+  x.segment<3>(kPosition) = Vec3(c.initial_position_x + imu_offset_world.x(),
+                                 c.initial_position_y + imu_offset_world.y(), legs[0].foot_radius - mean_foot_z_rel);
   x.segment<3>(kVelocity) = imu_velocity_world;
   for (int l = 0; l < kNumLegs; ++l) x.segment<3>(footState(l)) = x.segment<3>(kPosition) + legs[l].foot_minus_base_world;
   P = c.initial_variance * Mat18::Identity();
@@ -252,8 +254,8 @@ void initialiseOnFlatGround(Vec18& x, Mat18& P, const std::array<LegMeasurement,
 // Predict over dt, correct with the feet in contact, carry the others along with the base.
 // Returns false if the result is not usable.
 bool filterStep(Vec18& x, Mat18& P, const SensorData& s, double dt, const std::array<LegMeasurement, kNumLegs>& legs,
-                const std::array<double, kNumLegs>& ground_height, const std::array<bool, kNumLegs>& used, const std::array<double, kNumLegs>& noise_factor,
-                const KalmanFilterSettings& c) {
+                const std::array<double, kNumLegs>& ground_height, const std::array<bool, kNumLegs>& used,
+                const std::array<double, kNumLegs>& noise_factor, const KalmanFilterSettings& c) {
   const Vec3 accel_world = s.imu_orientation.normalized() * s.imu_accel_body - Vec3(0.0, 0.0, kGravity);
   predict(x, P, accel_world, dt, noise_factor, c);
   if (!correct(x, P, legs, ground_height, used, noise_factor, c)) return false;
@@ -340,18 +342,20 @@ void LinearKalmanFilter::publish(const SensorData& sensors) {
   state_.qd = sensors.qd;
 }
 
-
 void describe(SettingsVisitor& v, KalmanFilterSettings& s) {
   v.field("imu_process_noise_position", s.imu_process_noise_position, {1e-9, 100.0}, "s_p: Q_p = s_p dt / 20");
   v.field("imu_process_noise_velocity", s.imu_process_noise_velocity, {1e-9, 100.0}, "s_v: Q_v = s_v 9.81 dt / 20");
   v.field("foot_process_noise_position", s.foot_process_noise_position, {1e-9, 100.0}, "s_foot: Q_foot = s_foot dt");
   v.field("foot_sensor_noise_position", s.foot_sensor_noise_position, {1e-9, 100.0}, "m^2, foot - base position");
-  v.field("foot_sensor_noise_velocity", s.foot_sensor_noise_velocity, {1e-9, 100.0}, "(m/s)^2, base velocity from a foot");
+  v.field("foot_sensor_noise_velocity", s.foot_sensor_noise_velocity, {1e-9, 100.0},
+          "(m/s)^2, base velocity from a foot");
   v.field("foot_height_sensor_noise", s.foot_height_sensor_noise, {1e-9, 100.0}, "m^2, foot height over the ground");
   v.field("rolling_feet", s.rolling_feet, "the foot sphere rolls: its centre moves with the calf's rotation");
   v.field("contact_force_threshold", s.contact_force_threshold, {0.1, 500.0}, "N, full contact trust at or above");
-  v.field("stance_ramp_fraction", s.stance_ramp_fraction, {0.01, 0.5}, "trust ramps over this share at both ends of stance");
-  v.field("measured_contact_trust", s.measured_contact_trust, {0.0, 1.0}, "of a loaded foot the schedule does not vouch for");
+  v.field("stance_ramp_fraction", s.stance_ramp_fraction, {0.01, 0.5},
+          "trust ramps over this share at both ends of stance");
+  v.field("measured_contact_trust", s.measured_contact_trust, {0.0, 1.0},
+          "of a loaded foot the schedule does not vouch for");
   v.field("low_trust_noise_gain", s.low_trust_noise_gain, {0.0, 1e6}, "noise x (1 + gain (1 - trust))");
 }
 

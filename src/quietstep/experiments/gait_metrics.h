@@ -87,10 +87,10 @@ struct ImpactNoiseOptions {
 
 // The impact-noise proxy over a window of `window_s` (a simulation proxy, dB(rel)).
 struct ImpactNoise {
-  double power_w = 0.0;             // Σ E_i / T
+  double power_w = 0.0;                                            // Σ E_i / T
   double level_db = -std::numeric_limits<double>::infinity();      // L_imp = 10·log10(power / P_ref)
   double level_abs_db = -std::numeric_limits<double>::infinity();  // 10·log10(power / 1 W)
-  double peak_energy_j = 0.0;       // max E_i
+  double peak_energy_j = 0.0;                                      // max E_i
   double peak_db = -std::numeric_limits<double>::infinity();       // L_peak = 10·log10(max E_i / E_ref)
   double peak_abs_db = -std::numeric_limits<double>::infinity();   // 10·log10(max E_i / 1 J)
 };

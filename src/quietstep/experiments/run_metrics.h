@@ -4,9 +4,9 @@
 #include <optional>
 #include <vector>
 
-#include "quietstep/robot/touchdown_monitor.h"
 #include "quietstep/experiments/gait_metrics.h"
 #include "quietstep/experiments/run_summary.h"
+#include "quietstep/robot/touchdown_monitor.h"
 #include "quietstep/sim/tick_sample.h"
 
 namespace quietstep::experiments {

@@ -66,8 +66,7 @@ std::string RunSummary::toJson() const {
     << "  \"estimate_height_rms_error_m\": " << estimate_height_rms_error_m << ",\n"
     << "  \"estimate_height_max_error_m\": " << estimate_height_max_error_m << ",\n"
     << "  \"sensor_rejections\": " << sensor_rejections << ",\n"
-    << gaitJson()
-    << "  \"final_x_m\": " << final_x_m << ",\n"
+    << gaitJson() << "  \"final_x_m\": " << final_x_m << ",\n"
     << "  \"max_trunk_z_m\": " << max_trunk_z_m << ",\n"
     << "  \"rms_roll_rad\": " << rms_roll_rad << ",\n"
     << "  \"rms_pitch_rad\": " << rms_pitch_rad << ",\n"
@@ -78,23 +77,23 @@ std::string RunSummary::toJson() const {
   return s.str();
 }
 
-
 std::string summaryText(const RunSummary& s, const std::string& out_dir) {
   std::string t = strprintf("quietstep run: controller %s, %.1f s %s\n", s.controller.c_str(), s.duration_s,
-                         s.commanded_speed_mps != 0.0 ? "walking" : "in place");
+                            s.commanded_speed_mps != 0.0 ? "walking" : "in place");
   t += strprintf("  result            %s\n", s.fell ? ("FELL: " + s.failure_reason).c_str() : "did not fall");
   t += strprintf("  forward speed     %.3f m/s (commanded %.2f)\n", s.mean_forward_speed_mps, s.commanded_speed_mps);
   t += strprintf("  roll / pitch rate %.3f / %.3f rad/s RMS\n", s.rms_roll_rate_radps, s.rms_pitch_rate_radps);
   t += strprintf("  max |roll|/|pitch| %.3f / %.3f rad\n", s.max_abs_roll_rad, s.max_abs_pitch_rad);
   t += strprintf("  mean height       %.3f m\n", s.mean_height_m);
   t += strprintf("  MPC               %.0f updates (%.0f /s), solve %.2f ms median, %.2f ms p99, %.0f failed\n",
-              s.mpc_updates, s.mpc_updates_per_s, s.mpc_solve_ms_median, s.mpc_solve_ms_p99, s.mpc_failures);
+                 s.mpc_updates, s.mpc_updates_per_s, s.mpc_solve_ms_median, s.mpc_solve_ms_p99, s.mpc_failures);
   t += strprintf("  WBIC              %.3f ms mean per tick\n", s.wbc_time_mean_ms);
-  t += strprintf("  estimator         %s: velocity error %.3f m/s RMS, height error %.1f mm RMS; %.0f samples rejected\n",
-              s.estimator.c_str(), s.estimate_velocity_rms_error_mps, 1e3 * s.estimate_height_rms_error_m,
-              s.sensor_rejections);
+  t += strprintf(
+      "  estimator         %s: velocity error %.3f m/s RMS, height error %.1f mm RMS; %.0f samples rejected\n",
+      s.estimator.c_str(), s.estimate_velocity_rms_error_mps, 1e3 * s.estimate_height_rms_error_m, s.sensor_rejections);
   t += strprintf("  wall time         %.1f s\n", s.wall_time_s);
-  if (!out_dir.empty()) t += strprintf("  written           %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
+  if (!out_dir.empty())
+    t += strprintf("  written           %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
   return t;
 }
 

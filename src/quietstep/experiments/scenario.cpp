@@ -46,7 +46,8 @@ void readCommand(const YAML::Node& node, sim::RunOptions& o, const std::string& 
     return;
   }
   if (!node.IsSequence() || node.size() == 0)
-    throw ConfigError(where + "command must be a mapping {vx, vy, yaw_rate} or a list of keyframes {t, vx, vy, yaw_rate}");
+    throw ConfigError(where +
+                      "command must be a mapping {vx, vy, yaw_rate} or a list of keyframes {t, vx, vy, yaw_rate}");
   for (size_t i = 0; i < node.size(); ++i)
     o.command_profile.push_back(keyframe(node[i], "command[" + std::to_string(i) + "]", true));
   try {
@@ -187,7 +188,8 @@ void readSensorFaults(const YAML::Node& node, sim::RunOptions& o, const std::str
     ConfigReader r(node[i], path);
     std::string kind = "non-finite-imu";
     robot::SensorFault f;
-    r.read("kind", kind, {"non-finite-imu", "frozen-imu", "impossible-joint", "out-of-range-accel", "non-finite-joint"});
+    r.read("kind", kind,
+           {"non-finite-imu", "frozen-imu", "impossible-joint", "out-of-range-accel", "non-finite-joint"});
     r.read("start", f.start, 0.0, 3600.0);
     r.read("duration", f.duration, 0.0, 3600.0);
     r.read("leg", f.leg, 0, 3);

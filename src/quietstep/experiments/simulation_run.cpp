@@ -20,7 +20,6 @@ namespace quietstep::experiments {
 
 namespace {
 
-
 void addSolverStatistics(const control::LocomotionController& controller, RunSummary& summary) {
   const std::vector<double> times = controller.mpcSolveTimes();
   summary.mpc_solve_ms_median = 1e3 * percentile(times, 0.5);
@@ -85,8 +84,14 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
     // races the 500 Hz loop as on hardware.
     if (o.controller.realtime) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(t + dt));
     if (video) video->addFrame(session.robot().mujocoData());
-    const sim::TickSample sample{t, t - timeline.walk_start, &session.truth(), &session.truthAtSample(), &session.sensors(),
-                            &session.controller().estimatedState(), &session.controller().info(), &session.command()};
+    const sim::TickSample sample{t,
+                                 t - timeline.walk_start,
+                                 &session.truth(),
+                                 &session.truthAtSample(),
+                                 &session.sensors(),
+                                 &session.controller().estimatedState(),
+                                 &session.controller().info(),
+                                 &session.command()};
     metrics.add(sample);
     if (log) log->write(sample);
     // The map when the robot first stands at the first step (the stairs in view), for the E5 figure.

@@ -23,9 +23,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::vector<std::string> kDefaultColumns = {
-    "fell", "failure_time_s", "mean_forward_speed_mps", "rms_roll_rate_radps", "rms_pitch_rate_radps",
-    "max_abs_roll_rad", "max_abs_pitch_rad", "mpc_updates_per_s", "mpc_solve_ms_median", "mpc_failures"};
+const std::vector<std::string> kDefaultColumns = {"fell",
+                                                  "failure_time_s",
+                                                  "mean_forward_speed_mps",
+                                                  "rms_roll_rate_radps",
+                                                  "rms_pitch_rate_radps",
+                                                  "max_abs_roll_rad",
+                                                  "max_abs_pitch_rad",
+                                                  "mpc_updates_per_s",
+                                                  "mpc_solve_ms_median",
+                                                  "mpc_failures"};
 
 struct AxisValue {
   std::string label;
@@ -59,8 +66,10 @@ std::vector<AxisValue> readAxis(const std::string& axis, const YAML::Node& value
     } else if (v.IsMap()) {
       for (const auto& kv : v) {
         const std::string key = kv.first.Scalar();
-        if (key == "label") a.label = kv.second.Scalar();
-        else a.settings.emplace_back(key, kv.second);
+        if (key == "label")
+          a.label = kv.second.Scalar();
+        else
+          a.settings.emplace_back(key, kv.second);
       }
       if (a.label.empty()) throw ConfigError(where + "matrix." + axis + ": a mapping value needs a label");
     } else {
@@ -196,8 +205,10 @@ SweepResult runSweep(const Sweep& sweep, const SweepOptions& options) {
   SweepResult result;
   std::vector<size_t> todo;
   for (size_t i = 0; i < sweep.runs.size(); ++i) {
-    if (fs::exists(out / sweep.runs[i].folder / "summary.json")) ++result.skipped;
-    else todo.push_back(i);
+    if (fs::exists(out / sweep.runs[i].folder / "summary.json"))
+      ++result.skipped;
+    else
+      todo.push_back(i);
   }
   const int total = static_cast<int>(sweep.runs.size());
   std::vector<Child> running;

@@ -27,9 +27,9 @@
 namespace quietstep::experiments {
 
 struct SweepRun {
-  std::string folder;                                        // e.g. "controller=nmpc,swing=0.25"
-  std::vector<std::pair<std::string, std::string>> labels;   // axis -> value label
-  YAML::Node scenario;                                       // the resolved scenario
+  std::string folder;                                       // e.g. "controller=nmpc,swing=0.25"
+  std::vector<std::pair<std::string, std::string>> labels;  // axis -> value label
+  YAML::Node scenario;                                      // the resolved scenario
 };
 
 struct Sweep {
@@ -49,8 +49,8 @@ Sweep loadSweep(const std::string& path);
 int runScenario(const sim::RunOptions& run);
 
 struct SweepOptions {
-  int jobs = 2;              // runs in parallel
-  bool progress = true;      // a progress bar on stderr when it is a terminal
+  int jobs = 2;          // runs in parallel
+  bool progress = true;  // a progress bar on stderr when it is a terminal
   // What each child process runs (tests replace it); by default runScenario.
   std::function<int(const sim::RunOptions&)> run = runScenario;
 };

@@ -108,8 +108,10 @@ class OperatorInput::Impl {
       if (fd_ >= 0 && (fds[0].revents & POLLIN)) serveSocket();
       if (!keyboard_) continue;
       const short keys = fds[n - 1].revents;
-      if (keys & POLLIN) readKeys();
-      else if (keys & (POLLHUP | POLLERR | POLLNVAL)) keyboard_ = false;  // the terminal went away
+      if (keys & POLLIN)
+        readKeys();
+      else if (keys & (POLLHUP | POLLERR | POLLNVAL))
+        keyboard_ = false;  // the terminal went away
     }
   }
 
@@ -144,8 +146,10 @@ class OperatorInput::Impl {
       const std::optional<std::string> line = keyLine(keys[i]);
       if (!line) continue;
       const std::string reply = handle(behavior::parseOperatorCommand(*line, limits_));
-      if (reply != "ok") std::printf("%s\n", reply.c_str());
-      else std::printf("> %s\n", line->c_str());
+      if (reply != "ok")
+        std::printf("%s\n", reply.c_str());
+      else
+        std::printf("> %s\n", line->c_str());
       std::fflush(stdout);
     }
   }
@@ -158,11 +162,16 @@ class OperatorInput::Impl {
     }
     if (escape_ == 2) {
       escape_ = 0;
-      if (key == 'A') key_target_.vx = std::min(key_target_.vx + kKeySpeedStep, limits_.max_vx);
-      else if (key == 'B') key_target_.vx = std::max(key_target_.vx - kKeySpeedStep, -limits_.max_vx);
-      else if (key == 'D') key_target_.yaw_rate = std::min(key_target_.yaw_rate + kKeyYawStep, limits_.max_yaw_rate);
-      else if (key == 'C') key_target_.yaw_rate = std::max(key_target_.yaw_rate - kKeyYawStep, -limits_.max_yaw_rate);
-      else return std::nullopt;
+      if (key == 'A')
+        key_target_.vx = std::min(key_target_.vx + kKeySpeedStep, limits_.max_vx);
+      else if (key == 'B')
+        key_target_.vx = std::max(key_target_.vx - kKeySpeedStep, -limits_.max_vx);
+      else if (key == 'D')
+        key_target_.yaw_rate = std::min(key_target_.yaw_rate + kKeyYawStep, limits_.max_yaw_rate);
+      else if (key == 'C')
+        key_target_.yaw_rate = std::max(key_target_.yaw_rate - kKeyYawStep, -limits_.max_yaw_rate);
+      else
+        return std::nullopt;
       return speedLine();
     }
     switch (key) {
@@ -199,9 +208,9 @@ class OperatorInput::Impl {
 
 std::string statusText(const OperatorStatus& s) {
   std::ostringstream out;
-  out << std::fixed << std::setprecision(3) << "mode " << behavior::toString(s.mode) << " time " << s.time
-      << " target " << std::setprecision(2) << s.target.vx << ' ' << s.target.vy << ' ' << s.target.yaw_rate
-      << " state_age_ms " << std::setprecision(1) << 1e3 * s.state_age << " lost " << s.lost << " trip " << s.trip;
+  out << std::fixed << std::setprecision(3) << "mode " << behavior::toString(s.mode) << " time " << s.time << " target "
+      << std::setprecision(2) << s.target.vx << ' ' << s.target.vy << ' ' << s.target.yaw_rate << " state_age_ms "
+      << std::setprecision(1) << 1e3 * s.state_age << " lost " << s.lost << " trip " << s.trip;
   return out.str();
 }
 

@@ -21,11 +21,11 @@ namespace quietstep::hardware {
 // What `status` reports.
 struct OperatorStatus {
   behavior::Mode mode = behavior::Mode::kPassive;
-  double time = 0.0;                // s, controller time
+  double time = 0.0;  // s, controller time
   planning::VelocityCommand target;
-  double state_age = 0.0;           // s
-  std::uint64_t lost = 0;           // states lost so far
-  std::string trip = "none";        // the trip's cause
+  double state_age = 0.0;     // s
+  std::uint64_t lost = 0;     // states lost so far
+  std::string trip = "none";  // the trip's cause
 };
 // "mode walk time 12.345 target 1.00 0.00 0.00 state_age_ms 1.2 lost 10 trip none"
 std::string statusText(const OperatorStatus& status);

@@ -5,8 +5,8 @@
 
 #include "quietstep/behavior/behavior_fsm.h"
 #include "quietstep/common/json.h"
-#include "quietstep/common/text_format.h"
 #include "quietstep/common/statistics.h"
+#include "quietstep/common/text_format.h"
 
 namespace quietstep::hardware {
 
@@ -27,21 +27,23 @@ std::string reportText(const RobotRunRecord& r) {
   const LoopTimingStats& l = r.loop;
   const std::vector<double>& solves = r.mpc_solve_times_s;
   std::string s = strprintf("quietstep robot: ended (%s) after %.1f s\n", r.end_reason.c_str(), r.wall_time_s);
-  s += r.trip ? strprintf("  trip            %s at %.3f s: %s\n", r.trip->cause.c_str(), r.trip->time, r.trip->detail.c_str())
+  s += r.trip ? strprintf("  trip            %s at %.3f s: %s\n", r.trip->cause.c_str(), r.trip->time,
+                          r.trip->detail.c_str())
               : std::string("  trip            none\n");
   s += strprintf("  states          %llu accepted, refused: %s; %llu lost, %llu reordered, %llu duplicates\n",
-              u(p.packets.accepted), rg::refusedText(p.packets).c_str(), u(p.lost), u(p.reordered), u(p.duplicates));
+                 u(p.packets.accepted), rg::refusedText(p.packets).c_str(), u(p.lost), u(p.reordered), u(p.duplicates));
   s += strprintf("  state age       p50 %.2f ms, p99 %.2f ms, max %.2f ms; receive interval p50 %.2f ms, p99 %.2f ms\n",
-              1e3 * p.state_age_p50, 1e3 * p.state_age_p99, 1e3 * p.state_age_max, 1e3 * p.receive_interval_p50,
-              1e3 * p.receive_interval_p99);
+                 1e3 * p.state_age_p50, 1e3 * p.state_age_p99, 1e3 * p.state_age_max, 1e3 * p.receive_interval_p50,
+                 1e3 * p.receive_interval_p99);
   s += strprintf("  commands        %llu sent, %llu send failures, %llu refused by the encoder\n", u(p.commands_sent),
-              u(p.udp.send_failed), u(p.command_encode_refused));
-  s += strprintf("  loop            %llu cycles, %llu overruns; lateness p50 %.3f ms, p99 %.3f ms, max %.3f ms; "
-              "tick max %.3f ms\n",
-              u(l.cycles), u(l.overruns), 1e3 * l.lateness_p50_s, 1e3 * l.lateness_p99_s, 1e3 * l.lateness_max_s,
-              1e3 * l.tick_time_max_s);
+                 u(p.udp.send_failed), u(p.command_encode_refused));
+  s += strprintf(
+      "  loop            %llu cycles, %llu overruns; lateness p50 %.3f ms, p99 %.3f ms, max %.3f ms; "
+      "tick max %.3f ms\n",
+      u(l.cycles), u(l.overruns), 1e3 * l.lateness_p50_s, 1e3 * l.lateness_p99_s, 1e3 * l.lateness_max_s,
+      1e3 * l.tick_time_max_s);
   s += strprintf("  MPC             %zu updates, solve %.2f ms median, %.2f ms p99, %d failed\n", solves.size(),
-              1e3 * percentile(solves, 0.5), 1e3 * percentile(solves, 0.99), r.mpc_failures);
+                 1e3 * percentile(solves, 0.5), 1e3 * percentile(solves, 0.99), r.mpc_failures);
   if (!r.output_dir.empty())
     s += strprintf("  written         %s/log.csv, %s/summary.json\n", r.output_dir.c_str(), r.output_dir.c_str());
   return s;

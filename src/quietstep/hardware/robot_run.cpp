@@ -61,7 +61,8 @@ void validateOptions(const RobotOptions& o, const control::ControllerConfig& con
     throw std::invalid_argument("robot: --wait must be in (0, 600] s");
   if (!std::isfinite(o.walk_after)) throw std::invalid_argument("robot: --walk-after must be finite");
   if (o.controller.estimator != "kalman")
-    throw std::invalid_argument("robot: the estimator on the robot is the Kalman filter (ground truth is simulation only)");
+    throw std::invalid_argument(
+        "robot: the estimator on the robot is the Kalman filter (ground truth is simulation only)");
 }
 
 // The controller profile (the strategy's default unless --config names one), with the options
@@ -108,8 +109,8 @@ class RobotRun {
     if (!robot_.hasState())
       throw std::runtime_error("robot: no valid LowState from " + o_.robot_ip + ":" + std::to_string(o_.robot_port) +
                                " within " + number(o_.wait_for_state) + " s (" +
-                               std::to_string(robot_.stats().udp.received) + " datagrams, refused: " +
-                               rg::refusedText(robot_.stats().packets) +
+                               std::to_string(robot_.stats().udp.received) +
+                               " datagrams, refused: " + rg::refusedText(robot_.stats().packets) +
                                "). Is the robot on and in low-level mode, this PC on 192.168.123.x, and --crc right?");
     const RobotRunRecord r = record();
     std::fputs(reportText(r).c_str(), stdout);
@@ -219,13 +220,21 @@ class RobotRun {
     const Vec3 rpy = so3::rollPitchYaw(s.rotation());
     const Vec3 v = s.velocityBody();
     const Vec4& f = sensors.foot_force;
-    log_->add(TickRow{sensors.time, robot_.startMonotonic() + now, robot_.stateAge(now),
-                      static_cast<int>(controller_->mode()), new_state, static_cast<float>(v.x()),
-                      static_cast<float>(v.y()), static_cast<float>(s.position_world.z()), static_cast<float>(rpy.x()),
-                      static_cast<float>(rpy.y()), static_cast<float>(rpy.z()), static_cast<float>(target_.vx),
-                      static_cast<float>(target_.yaw_rate),
-                      {static_cast<float>(f[0]), static_cast<float>(f[1]), static_cast<float>(f[2]),
-                       static_cast<float>(f[3])}});
+    log_->add(TickRow{
+        sensors.time,
+        robot_.startMonotonic() + now,
+        robot_.stateAge(now),
+        static_cast<int>(controller_->mode()),
+        new_state,
+        static_cast<float>(v.x()),
+        static_cast<float>(v.y()),
+        static_cast<float>(s.position_world.z()),
+        static_cast<float>(rpy.x()),
+        static_cast<float>(rpy.y()),
+        static_cast<float>(rpy.z()),
+        static_cast<float>(target_.vx),
+        static_cast<float>(target_.yaw_rate),
+        {static_cast<float>(f[0]), static_cast<float>(f[1]), static_cast<float>(f[2]), static_cast<float>(f[3])}});
   }
 
   void publishStatus(double t, double now) {

@@ -25,17 +25,17 @@ struct RobotOptions {
   int local_port = 8090;
   // The controller (its MPC always real-time here; the thread's priority and CPU from --mpc-*).
   control::ControllerSpec controller;
-  std::string crc = "plain";                 // of the commands sent; states are accepted in either form
+  std::string crc = "plain";  // of the commands sent; states are accepted in either form
   bool dry_run = false;
-  int rt_priority = 0, cpu = -1;             // the 500 Hz loop
-  int command_port = 8091;                   // 0 = no command socket
-  double speed = 0.0;                        // m/s, initial forward target
-  bool start = false;                        // request the stand-up at once
-  double walk_after = -1.0;                  // s after the start request: go (< 0: never)
-  double duration = 0.0;                     // s after the first state (0: until Ctrl-C / quit)
-  double wait_for_state = 5.0;               // s for the first valid state
+  int rt_priority = 0, cpu = -1;  // the 500 Hz loop
+  int command_port = 8091;        // 0 = no command socket
+  double speed = 0.0;             // m/s, initial forward target
+  bool start = false;             // request the stand-up at once
+  double walk_after = -1.0;       // s after the start request: go (< 0: never)
+  double duration = 0.0;          // s after the first state (0: until Ctrl-C / quit)
+  double wait_for_state = 5.0;    // s for the first valid state
   double foot_force_scale = robot::go1::kDefaultFootForceScale;
-  std::string output_dir = "out/robot";      // "" = nothing written
+  std::string output_dir = "out/robot";  // "" = nothing written
 };
 
 // Runs until the end; returns 0, or 2 when the controller tripped to damping (the trip is
@@ -44,7 +44,7 @@ struct RobotOptions {
 int runRobot(const RobotOptions& options, const std::atomic<bool>& interrupted);
 
 // Shared with emulate-go1.
-robot::go1::CrcForm parseCrc(const std::string& text, const char* command);       // plain | obfuscated
-std::uint16_t portOption(int port, const char* option, const char* command);      // [0, 65535]
+robot::go1::CrcForm parseCrc(const std::string& text, const char* command);   // plain | obfuscated
+std::uint16_t portOption(int port, const char* option, const char* command);  // [0, 65535]
 
 }  // namespace quietstep::hardware

@@ -342,7 +342,6 @@ MpcStatus ConvexMpc::iterate() {
 
 const MpcSolution& ConvexMpc::solution() const { return impl_->solution; }
 
-
 void describe(SettingsVisitor& v, ConvexMpcSettings& s) {
   v.beginGroup("weights", "of the state error (Cheetah's order)");
   v.field("orientation", s.orientation, {0.0, 1e6}, "roll, pitch, yaw");

@@ -105,5 +105,4 @@ void buildForceConstraints(const ForceLayout& layout, double mu, double f_max, d
 // The state weights as the 13-diagonal of Q (0 on the constant state).
 Vec13 stateWeightDiagonal(const ConvexMpcSettings& weights);
 
-
 }  // namespace quietstep::mpc::cmpc

@@ -352,7 +352,6 @@ const Nmpc::Diagnostics& Nmpc::diagnostics() const { return impl_->diagnostics; 
 const std::vector<SrbState>& Nmpc::states() const { return impl_->x; }
 const std::vector<Vec12>& Nmpc::forces() const { return impl_->u; }
 
-
 void describe(SettingsVisitor& v, NmpcWeights& s) {
   v.field("position", s.position, {0.0, 1e6}, "COM x, y, z");
   v.field("velocity", s.velocity, {0.0, 1e6}, "COM, world frame");

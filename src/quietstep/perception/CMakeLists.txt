@@ -4,4 +4,4 @@ if(NOT QS_PERCEPTION_SOURCES)
   return()  # not written yet
 endif()
 add_library(qs_perception ${QS_PERCEPTION_SOURCES})
-target_link_libraries(qs_perception PUBLIC qs_common qs_model Threads::Threads PRIVATE quietstep_warnings)
+target_link_libraries(qs_perception PUBLIC qs_common Threads::Threads PRIVATE mujoco::mujoco quietstep_warnings)

@@ -555,7 +555,6 @@ std::optional<CellIndex> ElevationMap::cellAt(double x, double y) const {
   return index;
 }
 
-
 void describe(SettingsVisitor& v, ElevationMapSettings& s) {
   v.field("resolution", s.resolution, {0.005, 0.2}, "m per cell");
   v.field("length", s.length, {0.5, 10.0}, "m, side of the robot-centric grid (a whole number of cells)");

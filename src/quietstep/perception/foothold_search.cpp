@@ -56,9 +56,10 @@ FootholdChoice searchFoothold(const ElevationMap& map, double nominal_x, double 
                               const FootholdSearchSettings& config, std::optional<std::pair<Vec3, double>> region) {
   validate(config);
   if (config.edge_clearance > map.config().max_edge_distance) {
-    throwInvalid("FootholdSearchSettings.edge_clearance", config.edge_clearance,
-                 "must be <= ElevationMapSettings.max_edge_distance = " + std::to_string(map.config().max_edge_distance) +
-                     ", beyond which the map does not measure edge distances");
+    throwInvalid(
+        "FootholdSearchSettings.edge_clearance", config.edge_clearance,
+        "must be <= ElevationMapSettings.max_edge_distance = " + std::to_string(map.config().max_edge_distance) +
+            ", beyond which the map does not measure edge distances");
   }
   requireFinite("searchFoothold: nominal_x", nominal_x);
   requireFinite("searchFoothold: nominal_y", nominal_y);
@@ -202,7 +203,6 @@ std::optional<double> maxHeightAlong(const ElevationMap& map, const Vec3& from_w
   }
   return highest;
 }
-
 
 void describe(SettingsVisitor& v, FootholdSearchSettings& s) {
   v.field("search_radius", s.search_radius, {0.01, 0.3}, "m around the nominal foothold");

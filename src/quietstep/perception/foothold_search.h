@@ -50,8 +50,7 @@ struct FootholdChoice {
 // (known = true, adjusted = false, steppable = false). Throws std::invalid_argument on a bad config, a
 // non-finite nominal or region, or edge_clearance > map.config().max_edge_distance.
 FootholdChoice searchFoothold(const ElevationMap& map, double nominal_x, double nominal_y,
-                              const FootholdSearchSettings& config,
-                              std::optional<std::pair<Vec3, double>> region = {});
+                              const FootholdSearchSettings& config, std::optional<std::pair<Vec3, double>> region = {});
 
 // The highest known terrain in the cells the straight x-y segment between two points passes through (for
 // the swing apex to clear; the foot radius and clearance are the caller's). std::nullopt if none of those

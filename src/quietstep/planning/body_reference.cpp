@@ -19,11 +19,11 @@ namespace {
   throw std::invalid_argument(msg.str());
 }
 
-constexpr double kMaxPositionLead = 0.10;      // m, the reference's x, y kept this close to the measured
-constexpr double kMaxYawLead = 0.25;           // rad, its yaw kept this close to the measured
-constexpr double kGroundTimeConstant = 0.25;   // s, low-pass of the height and pitch over terrain
-constexpr double kMaxTerrainPitch = 0.35;      // rad
-constexpr double kTerrainPitchShare = 0.6;     // of the slope under the feet: keeps the rear hips higher
+constexpr double kMaxPositionLead = 0.10;     // m, the reference's x, y kept this close to the measured
+constexpr double kMaxYawLead = 0.25;          // rad, its yaw kept this close to the measured
+constexpr double kGroundTimeConstant = 0.25;  // s, low-pass of the height and pitch over terrain
+constexpr double kMaxTerrainPitch = 0.35;     // rad
+constexpr double kTerrainPitchShare = 0.6;    // of the slope under the feet: keeps the rear hips higher
 
 double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
@@ -78,7 +78,6 @@ std::vector<BodyReferencePoint> bodyReferenceTrajectory(const BodyReferencePoint
   return points;
 }
 
-
 BodyReferenceTracker::BodyReferenceTracker(double body_height, double dt) : body_height_(body_height), dt_(dt) {
   if (!(std::isfinite(dt) && dt > 0.0)) throwInvalid("dt", dt, "must be finite and > 0");
 }
@@ -101,8 +100,8 @@ const BodyReference& BodyReferenceTracker::update(const VelocityCommand& c, cons
   r.position_world += so3::rotationZ(r.yaw) * Vec3(c.vx, c.vy, 0.0) * dt_;
   r.yaw = wrapAngle(r.yaw + c.yaw_rate * dt_);
   for (int i = 0; i < 2; ++i)
-    r.position_world[i] =
-        std::clamp(r.position_world[i], measured_position[i] - kMaxPositionLead, measured_position[i] + kMaxPositionLead);
+    r.position_world[i] = std::clamp(r.position_world[i], measured_position[i] - kMaxPositionLead,
+                                     measured_position[i] + kMaxPositionLead);
   if (ground) followGround(*ground);
   r.position_world.z() = r.ground_height + body_height_;
   r.yaw = wrapAngle(measured_yaw + std::clamp(wrapAngle(r.yaw - measured_yaw), -kMaxYawLead, kMaxYawLead));

@@ -35,7 +35,6 @@ BodyReferencePoint integrateBodyReference(const BodyReferencePoint& start, const
 std::vector<BodyReferencePoint> bodyReferenceTrajectory(const BodyReferencePoint& start, const VelocityCommand& cmd,
                                                         double dt, int steps);
 
-
 // The trunk's reference at the current tick.
 struct BodyReference {
   Vec3 position_world = Vec3::Zero();  // trunk origin; z = the ground under the body + the body height

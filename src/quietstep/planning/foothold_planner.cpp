@@ -89,7 +89,6 @@ Vec3 FootholdPlanner::plan(Leg leg, const FootholdInput& in, double time_to_touc
   return foothold_world;
 }
 
-
 void describe(SettingsVisitor& v, FootholdSettings& s) {
   v.field("capture_gain_scale", s.capture_gain_scale, {0.0, 3.0}, "times sqrt(h/g), the capture-point gain");
   v.field("max_offset", s.max_offset, {0.01, 0.5}, "m, clamp of the Raibert + capture-point offset");

@@ -25,7 +25,8 @@ constexpr double kHaltReturnProgress = 0.25;
 }  // namespace
 
 FootstepPlanner::FootstepPlanner(gait::GaitSchedule gait, planning::SwingSettings swing,
-                                 planning::FootholdPlanner footholds, ContactDetectionSettings detection, double foot_radius)
+                                 planning::FootholdPlanner footholds, ContactDetectionSettings detection,
+                                 double foot_radius)
     : gait_(std::move(gait)),
       swing_params_(swing),
       footholds_(std::move(footholds)),
@@ -51,7 +52,8 @@ void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_wor
 void FootstepPlanner::requestHalt() {
   halting_ = true;
   for (int l = 0; l < kNumLegs; ++l)
-    back_to_liftoff_[l] = !targets_[l].stance && swings_[l].has_value() && targets_[l].swing_progress < kHaltReturnProgress;
+    back_to_liftoff_[l] =
+        !targets_[l].stance && swings_[l].has_value() && targets_[l].swing_progress < kHaltReturnProgress;
 }
 
 bool FootstepPlanner::halted() const {
@@ -243,7 +245,6 @@ void FootstepPlanner::predictHalting(double tg, int horizon, double dt, gait::Co
     }
   }
 }
-
 
 void describe(SettingsVisitor& v, ContactDetectionSettings& s) {
   v.field("enabled", s.enabled, "a swing foot meeting the ground late in its swing becomes a stance foot at once");

@@ -122,7 +122,7 @@ class FootstepPlanner {
   std::array<double, kNumLegs> planned_ground_{};  // of the swing's touchdown
   const FootholdTerrain* terrain_ = nullptr;
   bool halting_ = false;
-  std::array<bool, kNumLegs> held_{};  // halting: this foot is down and stays down
+  std::array<bool, kNumLegs> held_{};             // halting: this foot is down and stays down
   std::array<bool, kNumLegs> back_to_liftoff_{};  // halting: this swing lands where it lifted off
 };
 

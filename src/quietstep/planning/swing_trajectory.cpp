@@ -141,9 +141,9 @@ Vec3 SwingTrajectory::acceleration(double t) const {
   return evaluate(liftoff_, touchdown_, Apex{clearance_z_, ceiling_z_, min_clearance_}, duration_, params_, clampTime(t, duration_), Order::Acceleration);
 }
 
-
 void describe(SettingsVisitor& v, SwingSettings& s) {
-  v.field("apex_height", s.apex_height, {0.01, 0.25}, "m above the higher of lift-off, touchdown and the terrain between");
+  v.field("apex_height", s.apex_height, {0.01, 0.25},
+          "m above the higher of lift-off, touchdown and the terrain between");
   v.field("lift_fraction", s.lift_fraction, {0.1, 0.9}, "share of the swing rising (the paper: 35 % up, 65 % down)");
   v.field("step_up_delay", s.step_up_delay, {0.0, 0.5}, "share of the swing x, y wait on a step up (< lift_fraction)");
 }

@@ -90,11 +90,16 @@ bool CommandGuard::commandIsValid(const LowCommand& command, SafetyMonitor& safe
   for (int i = 0; i < kNumJoints; ++i) {
     const JointCommand& j = command.joints[i];
     const char* problem = nullptr;
-    if (!std::isfinite(j.q_des)) problem = "non-finite q_des";
-    else if (!std::isfinite(j.qd_des)) problem = "non-finite qd_des";
-    else if (!std::isfinite(j.tau_ff)) problem = "non-finite tau_ff";
-    else if (!(std::isfinite(j.kp) && j.kp >= 0.0)) problem = "kp not a finite value >= 0";
-    else if (!(std::isfinite(j.kd) && j.kd >= 0.0)) problem = "kd not a finite value >= 0";
+    if (!std::isfinite(j.q_des))
+      problem = "non-finite q_des";
+    else if (!std::isfinite(j.qd_des))
+      problem = "non-finite qd_des";
+    else if (!std::isfinite(j.tau_ff))
+      problem = "non-finite tau_ff";
+    else if (!(std::isfinite(j.kp) && j.kp >= 0.0))
+      problem = "kp not a finite value >= 0";
+    else if (!(std::isfinite(j.kd) && j.kd >= 0.0))
+      problem = "kd not a finite value >= 0";
     if (problem == nullptr) continue;
     safety.trip(SafetyFault::kBadCommand, "command for " + jointName(i) + ": " + problem);
     return false;
@@ -142,9 +147,8 @@ std::string CommandGuard::startProblem(const SensorData& s) const {
   }
   const double accel = s.imu_accel_body.norm();
   if (std::abs(accel - kGravity) > config_.start_accel_tolerance) {
-    msg << "IMU specific force " << accel << " m/s^2 instead of about " << kGravity
-        << " (safety.start_accel_tolerance " << config_.start_accel_tolerance
-        << "): the robot must be still, or the IMU is faulty";
+    msg << "IMU specific force " << accel << " m/s^2 instead of about " << kGravity << " (safety.start_accel_tolerance "
+        << config_.start_accel_tolerance << "): the robot must be still, or the IMU is faulty";
     return msg.str();
   }
   return "";

@@ -27,8 +27,8 @@
 
 #include "quietstep/common/legs.h"
 #include "quietstep/common/robot_io.h"
-#include "quietstep/safety/safety_settings.h"
 #include "quietstep/safety/safety_monitor.h"
+#include "quietstep/safety/safety_settings.h"
 
 namespace quietstep::safety {
 

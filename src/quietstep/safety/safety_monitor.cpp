@@ -39,8 +39,8 @@ SafetyFault SafetyMonitor::trip(SafetyFault fault, std::string detail) {
 SafetyFault SafetyMonitor::checkState(const RobotState& s, double height, bool check_posture) {
   if (tripped()) return fault_;
   const bool finite = s.position_world.allFinite() && s.orientation.coeffs().allFinite() &&
-                      s.velocity_world.allFinite() && s.omega_body.allFinite() && s.q.allFinite() &&
-                      s.qd.allFinite() && std::isfinite(height);
+                      s.velocity_world.allFinite() && s.omega_body.allFinite() && s.q.allFinite() && s.qd.allFinite() &&
+                      std::isfinite(height);
   if (!finite) return trip(SafetyFault::kNonFiniteState, "non-finite value in the estimated state");
   if (!check_posture) return SafetyFault::kNone;
   const Vec3 rpy = so3::rollPitchYaw(s.rotation());
@@ -67,9 +67,7 @@ SafetyFault SafetyMonitor::reportWbc(bool ok) {
   return fault_;
 }
 
-SafetyFault SafetyMonitor::reportMpcUnavailable() {
-  return trip(SafetyFault::kMpcFailure, "no usable MPC solution");
-}
+SafetyFault SafetyMonitor::reportMpcUnavailable() { return trip(SafetyFault::kMpcFailure, "no usable MPC solution"); }
 
 SafetyFault SafetyMonitor::reportRejectedSamples(int consecutive, const std::string& last_detail) {
   if (consecutive > config_.max_rejected_samples)
@@ -78,17 +76,18 @@ SafetyFault SafetyMonitor::reportRejectedSamples(int consecutive, const std::str
   return fault_;
 }
 
-
 void describe(SettingsVisitor& v, SafetySettings& s) {
   v.field("max_roll", s.max_roll, {0.1, 1.5}, "rad");
   v.field("max_pitch", s.max_pitch, {0.1, 1.5}, "rad");
   v.field("min_height", s.min_height, {0.0, 0.3}, "m, trunk origin above the lowest foot");
   v.field("max_wbc_failures", s.max_wbc_failures, {0, 100}, "ticks holding the last command before damping");
   v.field("damping_kd", s.damping_kd, {0.1, 20.0}, "N m s/rad, joint damping of the safe mode");
-  v.field("max_rejected_samples", s.max_rejected_samples, {0, 500}, "consecutive rejected sensor samples before damping");
+  v.field("max_rejected_samples", s.max_rejected_samples, {0, 500},
+          "consecutive rejected sensor samples before damping");
   v.field("power_limit", s.power_limit, {10.0, 2000.0}, "W, sum |tau qd| (trips after 6 net samples over it)");
   v.field("comm_timeout", s.comm_timeout, {0.002, 1.0}, "s without a valid robot state (hardware) before damping");
-  v.field("max_foot_height_spread", s.max_foot_height_spread, {0.02, 1.0}, "m between the highest and lowest stance foot");
+  v.field("max_foot_height_spread", s.max_foot_height_spread, {0.02, 1.0},
+          "m between the highest and lowest stance foot");
   v.field("start_samples", s.start_samples, {1, 5000}, "sane samples in a row before the stand-up may start");
   v.field("start_max_tilt", s.start_max_tilt, {0.02, 1.5}, "rad from level (upright or on its belly)");
   v.field("start_joint_margin", s.start_joint_margin, {0.0, 0.5}, "rad beyond the SDK joint limits");

@@ -9,10 +9,22 @@
 
 namespace quietstep::safety {
 
-enum class SafetyFault { kNone, kNonFiniteState, kRollLimit, kPitchLimit, kLowHeight, kWbcFailure, kMpcFailure,
-                         kSensorFault,
-                         // Found by the command guard (control/command_guard.h) or the operator.
-                         kPowerLimit, kCommLost, kFootHeight, kBadCommand, kEStop };
+enum class SafetyFault {
+  kNone,
+  kNonFiniteState,
+  kRollLimit,
+  kPitchLimit,
+  kLowHeight,
+  kWbcFailure,
+  kMpcFailure,
+  kSensorFault,
+  // Found by the command guard (control/command_guard.h) or the operator.
+  kPowerLimit,
+  kCommLost,
+  kFootHeight,
+  kBadCommand,
+  kEStop
+};
 std::string_view toString(SafetyFault fault);
 
 class SafetyMonitor {

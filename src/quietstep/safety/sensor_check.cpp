@@ -24,7 +24,8 @@ std::string jointName(int i) {
 
 void SensorCheckSettings::validate() const {
   auto positive = [](double v, const char* field) {
-    if (!(std::isfinite(v) && v > 0.0)) throw std::invalid_argument(std::string("sensor_check.") + field + " must be > 0");
+    if (!(std::isfinite(v) && v > 0.0))
+      throw std::invalid_argument(std::string("sensor_check.") + field + " must be > 0");
   };
   positive(max_gyro, "max_gyro");
   positive(max_accel, "max_accel");
@@ -134,7 +135,6 @@ bool SensorCheck::imuRepeats(const SensorData& s) {
   identical_imu_ = same ? identical_imu_ + 1 : 0;
   return identical_imu_ >= config_.frozen_imu_samples;
 }
-
 
 void describe(SettingsVisitor& v, SensorCheckSettings& s) {
   v.field("max_gyro", s.max_gyro, {1.0, 100.0}, "rad/s, the IMU's range");

@@ -15,13 +15,13 @@
 namespace quietstep::safety {
 
 struct SensorCheckSettings {
-  double max_gyro = 34.9;             // rad/s, the IMU's range (+-2000 deg/s)
-  double max_accel = 156.9;           // m/s^2, the IMU's range (+-16 g)
+  double max_gyro = 34.9;    // rad/s, the IMU's range (+-2000 deg/s)
+  double max_accel = 156.9;  // m/s^2, the IMU's range (+-16 g)
   double quaternion_norm_tolerance = 0.05;
-  double joint_limit_margin = 0.2;    // rad beyond the model's joint limits
-  double max_joint_speed = 60.0;      // rad/s, twice the fastest motor's no-load speed
-  double max_foot_force = 2000.0;     // N
-  int frozen_imu_samples = 25;        // identical IMU readings in a row (50 ms at 500 Hz)
+  double joint_limit_margin = 0.2;  // rad beyond the model's joint limits
+  double max_joint_speed = 60.0;    // rad/s, twice the fastest motor's no-load speed
+  double max_foot_force = 2000.0;   // N
+  int frozen_imu_samples = 25;      // identical IMU readings in a row (50 ms at 500 Hz)
 
   // Throws std::invalid_argument naming the bad field.
   void validate() const;

@@ -14,8 +14,8 @@
 #include <thread>
 
 #include "quietstep/common/json.h"
-#include "quietstep/common/text_format.h"
 #include "quietstep/common/so3.h"
+#include "quietstep/common/text_format.h"
 #include "quietstep/robot/mujoco_robot.h"
 #include "quietstep/sim/run_options.h"
 
@@ -506,10 +506,11 @@ unsigned long long u(std::uint64_t v) { return static_cast<unsigned long long>(v
 }  // namespace
 
 std::string emulatorBanner(const Go1EmulatorConfig& c, std::uint16_t port) {
-  std::string s = strprintf("quietstep emulate-go1: Go1 on %s:%d, states to port %d; drop %g, delay %g s, jitter %g s, "
-                         "reorder %g, corrupt %g\n",
-                         c.address.c_str(), port, c.controller_port, c.faults.drop, c.faults.delay, c.faults.jitter,
-                         c.faults.reorder, c.faults.corrupt);
+  std::string s = strprintf(
+      "quietstep emulate-go1: Go1 on %s:%d, states to port %d; drop %g, delay %g s, jitter %g s, "
+      "reorder %g, corrupt %g\n",
+      c.address.c_str(), port, c.controller_port, c.faults.drop, c.faults.delay, c.faults.jitter, c.faults.reorder,
+      c.faults.corrupt);
   if (c.stop_after >= 0.0) s += strprintf("  states stop %g s after the first command\n", c.stop_after);
   return s;
 }
@@ -518,13 +519,13 @@ std::string emulatorReportText(const Go1EmulatorSummary& s, const Go1EmulatorCon
   std::string r = strprintf("quietstep emulate-go1: %.1f s emulated\n", s.emulated_s);
   r += strprintf("  result          %s\n", s.fell ? ("FELL: " + s.fall_reason).c_str() : "did not fall");
   r += strprintf("  walk            %.1f s, %.2f m, %.3f m/s mean, %.3f m/s steady\n", s.walk_time_s, s.distance_m,
-              s.mean_forward_speed_mps, s.steady_forward_speed_mps);
+                 s.mean_forward_speed_mps, s.steady_forward_speed_mps);
   r += strprintf("  states          %llu offered, %llu dropped, %llu corrupted, %llu reordered by the link\n",
-              u(s.states_offered), u(s.state_link.dropped), u(s.state_link.corrupted), u(s.state_link.reordered));
+                 u(s.states_offered), u(s.state_link.dropped), u(s.state_link.corrupted), u(s.state_link.reordered));
   r += strprintf("  commands        %llu received, %llu accepted, refused: %s\n", u(s.commands_received),
-              u(s.commands.accepted), robot::go1::refusedText(s.commands).c_str());
+                 u(s.commands.accepted), robot::go1::refusedText(s.commands).c_str());
   r += strprintf("  loop            %llu cycles, %llu overruns, lateness p99 %.3f ms, max %.3f ms\n", u(s.loop.cycles),
-              u(s.loop.overruns), 1e3 * s.loop.lateness_p99_s, 1e3 * s.loop.lateness_max_s);
+                 u(s.loop.overruns), 1e3 * s.loop.lateness_p99_s, 1e3 * s.loop.lateness_max_s);
   if (!c.output_dir.empty()) r += strprintf("  written         %s/summary.json\n", c.output_dir.c_str());
   return r;
 }

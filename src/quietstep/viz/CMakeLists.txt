@@ -3,4 +3,4 @@
 # the live viewer window (GLFW). The public headers include neither MuJoCo nor GL.
 file(GLOB QS_VIZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(qs_viz ${QS_VIZ_SOURCES})
-target_link_libraries(qs_viz PUBLIC qs_common mujoco::mujoco PRIVATE OpenGL::EGL glfw quietstep_warnings)
+target_link_libraries(qs_viz PUBLIC qs_common PRIVATE mujoco::mujoco OpenGL::EGL glfw quietstep_warnings)

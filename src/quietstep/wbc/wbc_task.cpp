@@ -50,7 +50,6 @@ WbcTask footPositionTask(const model::RobotModel& model, Leg leg, const LinearTa
   return t;
 }
 
-
 void describe(SettingsVisitor& v, TaskGains& s) {
   v.field("kp", s.kp, {0.0, 5000.0}, "1/s^2, per axis");
   v.field("kd", s.kd, {0.0, 500.0}, "1/s, per axis");

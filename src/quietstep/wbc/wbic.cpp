@@ -128,7 +128,6 @@ WbicResult Wbic::solve(const model::RobotModel& model, const ContactSet& contact
   return result;
 }
 
-
 void describe(SettingsVisitor& v, WbicSettings& s) {
   group(v, "body", s.body, "trunk position task");
   group(v, "orientation", s.orientation, "trunk orientation task");

@@ -27,8 +27,8 @@ struct WbicSettings {
   TaskGains body{Vec3(100, 100, 100), Vec3(10, 10, 10)};         // trunk position
   TaskGains orientation{Vec3(100, 100, 100), Vec3(10, 10, 10)};  // trunk orientation
   TaskGains foot{Vec3(500, 500, 500), Vec3(10, 10, 10)};         // swing feet
-  double floating_base_weight = 0.1;   // Q1 on δ_fb
-  double reaction_force_weight = 1.0;  // Q2 on δ_f
+  double floating_base_weight = 0.1;                             // Q1 on δ_fb
+  double reaction_force_weight = 1.0;                            // Q2 on δ_f
   double max_normal_force = 300.0;     // N
   double pinv_tolerance = 1e-6;        // singular values below this (relative) are dropped
 };

@@ -4,4 +4,4 @@ if(NOT QS_GO1_SOURCES)
   return()  # not written yet
 endif()
 add_library(qs_go1 ${QS_GO1_SOURCES})
-target_link_libraries(qs_go1 PUBLIC qs_common Threads::Threads PRIVATE quietstep_warnings)
+target_link_libraries(qs_go1 PUBLIC qs_common qs_robot_interface Threads::Threads PRIVATE quietstep_warnings)

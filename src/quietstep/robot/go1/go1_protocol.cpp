@@ -472,7 +472,6 @@ PacketError decodeLowState(const std::uint8_t* data, std::size_t size, CrcAccept
   return PacketError::kNone;
 }
 
-
 std::string refusedText(const PacketStats& p) {
   std::string text;
   for (int e = 1; e < static_cast<int>(p.refused.size()); ++e) {
