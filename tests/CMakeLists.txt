@@ -64,7 +64,7 @@ add_dependencies(test_cli quietstep)
 file(GLOB hardware_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hardware/*.cpp)
 if(hardware_sources)
   add_executable(test_hardware ${hardware_sources})
-  target_link_libraries(test_hardware PRIVATE qs_experiments GTest::gtest GTest::gmock GTest::gtest_main quietstep_warnings)
+  target_link_libraries(test_hardware PRIVATE qs_experiments qs_hardware GTest::gtest GTest::gmock GTest::gtest_main quietstep_warnings)
   target_include_directories(test_hardware PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_hardware PRIVATE QUIETSTEP_SOURCE_DIR="${QUIETSTEP_SOURCE_DIR}"
                                                    QUIETSTEP_CLI="$<TARGET_FILE:quietstep>")

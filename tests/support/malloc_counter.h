@@ -1,11 +1,11 @@
 #pragma once
 // Heap-allocation counter for "no allocation in steady state" checks (tests and benchmarks).
 // Interposing malloc catches operator new (libstdc++ calls malloc) and Eigen's aligned_malloc.
-// Counts only while g_counting is set. Not under AddressSanitizer, which owns malloc itself
-// (QS_COUNT_MALLOC is then 0). Include it in exactly one source file of an executable.
+// Counts only while g_counting is set. Not under AddressSanitizer or ThreadSanitizer, which own
+// malloc themselves (QS_COUNT_MALLOC is then 0). Include it in exactly one source file of an executable.
 #include <cstddef>
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define QS_COUNT_MALLOC 0
 #else
 #define QS_COUNT_MALLOC 1

@@ -1,6 +1,7 @@
 #pragma once
-// State estimation interface. Implementations: ground truth (simulation only, for
-// now and for A/B comparisons later) and, in a later issue, a Kalman filter.
+// State estimation interface. Implementations: the linear Kalman filter on the Go1's sensors
+// (linear_kalman_filter.h, the default everywhere) and the simulator's ground truth (simulation
+// only, for A/B comparisons: `--estimator ground-truth`).
 #include <functional>
 #include <string>
 

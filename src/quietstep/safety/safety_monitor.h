@@ -18,7 +18,7 @@ enum class SafetyFault {
   kWbcFailure,
   kMpcFailure,
   kSensorFault,
-  // Found by the command guard (control/command_guard.h) or the operator.
+  // Found by the command guard (safety/command_guard.h) or the operator.
   kPowerLimit,
   kCommLost,
   kFootHeight,

@@ -12,7 +12,7 @@ struct SafetySettings {
   int max_wbc_failures = 5;       // consecutive ticks holding the last command before damping
   int max_rejected_samples = 10;  // consecutive rejected sensor samples (20 ms) before damping
   double damping_kd = 2.0;        // joint damping of the safe mode
-  // The command guard (control/command_guard.h).
+  // The command guard (safety/command_guard.h).
   double power_limit = 800.0;  // W, sum of |tau_est qd| over the joints (Unitree's PowerProtect range: 100..1000)
   double comm_timeout = 0.02;  // s without a valid robot state (hardware loop) before damping
   double max_foot_height_spread = 0.25;  // m between the highest and the lowest planned-stance foot
