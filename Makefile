@@ -3,7 +3,7 @@ PRESET ?= release
 BUILD_DIR := build/$(PRESET)
 ARGS ?=
 
-.PHONY: all deps configure build run test test-fast bench clean
+.PHONY: all deps configure build run test test-fast bench experiments claims clean
 
 all: build
 
@@ -25,6 +25,15 @@ test: build
 # Every tier but the slow closed-loop tests (tests/CMakeLists.txt): a quick check while working.
 test-fast: build
 	@ctest --preset $(PRESET) --label-exclude slow
+
+# Every experiment, the claims, the benchmarks, the figures and the generated tables of
+# docs/experiments.md (resumable: runs this build finished are kept). About 20 min on 2 cores.
+experiments: build
+	@$(BUILD_DIR)/apps/quietstep report --bench $(BUILD_DIR)/bench $(ARGS)
+
+# The claims of config/claims.yaml on the report's results (running what they need).
+claims: build
+	@$(BUILD_DIR)/apps/quietstep claims $(ARGS)
 
 bench: build
 	@for b in $(BUILD_DIR)/bench/bench_*; do echo "== $$b"; $$b --benchmark_min_time=0.2; done

@@ -18,6 +18,7 @@
 #include "quietstep/experiments/simulation_run.h"
 #include "quietstep/experiments/sweep.h"
 #include "quietstep/sim/live_run.h"
+#include "experiment_commands.h"
 #include "robot_commands.h"
 
 namespace {
@@ -43,21 +44,6 @@ quietstep::sim::RunOptions scenarioOptions(const CLI::App& run, const std::strin
   if (run.count("--seed")) o.seed = o.camera_config.seed = cli.seed;  // as sensors.seed in the file
   if (run.count("--estimator")) o.controller.estimator = cli.controller.estimator;
   return o;
-}
-
-int runSweepCommand(const std::string& file, int jobs) {
-  if (jobs < 1 || jobs > 64) throw std::runtime_error("sweep: --jobs must be in [1, 64]");
-  const quietstep::experiments::Sweep sweep = quietstep::experiments::loadSweep(quietstep::projectPath(file));
-  std::printf("quietstep sweep %s: %zu runs, %d in parallel, into %s\n", sweep.name.c_str(), sweep.runs.size(), jobs,
-              quietstep::projectPath(sweep.out_dir).c_str());
-  quietstep::experiments::SweepOptions so;
-  so.jobs = jobs;
-  const quietstep::experiments::SweepResult r = quietstep::experiments::runSweep(sweep, so);
-  quietstep::experiments::writeSweepTables(sweep);
-  std::printf("  %d ran, %d already done, %d failed to run; %.1f s wall time\n", r.ran, r.skipped, r.failed,
-              r.wall_time_s);
-  std::printf("  written %s/results.csv, results.md\n", quietstep::projectPath(sweep.out_dir).c_str());
-  return r.failed > 0 ? 1 : 0;
 }
 
 }  // namespace
@@ -132,12 +118,7 @@ int main(int argc, char** argv) {
                    "Scenario YAML to watch live (its terrain, camera, profile and command; e.g. "
                    "config/scenarios/e5-course.yaml; press g at a stair pause)");
 
-  std::string sweep_file;
-  int jobs = 2;
-  CLI::App* sweep = app.add_subcommand("sweep", "Run a matrix of scenarios in parallel (config/experiments/)");
-  sweep->add_option("file", sweep_file, "Sweep YAML")->required();
-  sweep->add_option("--jobs", jobs, "Runs in parallel")->capture_default_str();
-
+  const auto experiment_commands = quietstep::apps::addExperimentCommands(app);  // sweep, claims, report
   const auto robot_commands = quietstep::apps::addRobotCommands(app);  // emulate-go1, robot
 
   try {
@@ -149,7 +130,7 @@ int main(int argc, char** argv) {
 
   try {
     if (int code = 0; quietstep::apps::runRobotCommands(*robot_commands, code)) return code;
-    if (sweep->parsed()) return runSweepCommand(sweep_file, jobs);
+    if (int code = 0; quietstep::apps::runExperimentCommands(*experiment_commands, code)) return code;
     if (view->parsed()) {
       if (!view_scenario.empty()) {
         view_options = quietstep::experiments::loadScenario(quietstep::projectPath(view_scenario));

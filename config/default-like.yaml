@@ -1,5 +1,5 @@
 # A fast-stepping "default-like" baseline for the noise and smoothness experiment (E2): what
-# the Go1's stock trot does, as far as it is published (shared/reference/go1.md §4), run by
+# the Go1's stock trot does, as far as it is published (docs/references.md [go1-gait]), run by
 # the same NMPC + WBIC so that only the profile differs from config/quiet.yaml:
 # - short, fast steps: swing and stance 0.15 s (a 3.3 Hz trot; Go1 RL deployments use 2-4 Hz, 3 Hz default);
 # - symmetric swing timing: half the swing rising, half descending (the quiet profile descends for 65 %);

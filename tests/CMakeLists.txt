@@ -50,7 +50,7 @@ quietstep_tests(perception unit "" qs_perception qs_sim)
 quietstep_tests(behavior unit "" qs_behavior)
 quietstep_tests(control unit "" qs_control)
 quietstep_tests(sim unit "" qs_sim)
-quietstep_tests(experiments unit "" qs_experiments)
+quietstep_tests(experiments unit "Claims/ClaimsSmoke.*" qs_experiments)
 quietstep_tests(viz unit "" qs_viz)
 # Closed-loop tests: the whole controller in MuJoCo, lock-step and deterministic.
 quietstep_tests(closed_loop closed_loop "Seeds/StairGuideCourse.*" qs_experiments)

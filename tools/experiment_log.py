@@ -2,7 +2,18 @@
 import csv
 
 CONTROLLERS = ["cmpc-fixed", "cmpc-fast", "nmpc"]
-COLORS = {"cmpc-fixed": "tab:red", "cmpc-fast": "tab:orange", "nmpc": "tab:blue"}
+# Okabe-Ito colours (told apart with every common colour-vision deficiency), and a line style each
+# so that a grey-scale print still separates them.
+COLORS = {"cmpc-fixed": "#000000", "cmpc-fast": "#E69F00", "nmpc": "#0072B2",
+          "default-like": "#D55E00", "quiet": "#0072B2", "stairs": "#0072B2"}
+STYLES = {"cmpc-fixed": "--", "cmpc-fast": ":", "nmpc": "-", "default-like": "--", "quiet": "-", "stairs": "-"}
+
+
+def label_bars(ax, xs, ys, fmt="{:g}"):
+    """Writes each bar's value above it, so a bar of height 0 still reads as 0."""
+    for x, y in zip(xs, ys):
+        ax.annotate(fmt.format(y), (x, y), textcoords="offset points", xytext=(0, 2), ha="center",
+                    va="bottom", fontsize=7)
 
 
 def walk_columns(log_path, names):

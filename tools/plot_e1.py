@@ -16,7 +16,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from experiment_log import COLORS, CONTROLLERS, walk_columns  # noqa: E402
+from experiment_log import COLORS, CONTROLLERS, STYLES, label_bars, walk_columns  # noqa: E402
+
+PUSH_TIME = 10.0  # s after walking starts (config/scenarios/e1-balance.yaml)
 
 
 def plot_traces(sweep_dir, figure_dir, swing):
@@ -29,11 +31,14 @@ def plot_traces(sweep_dir, figure_dir, swing):
         t, roll, pitch, wx, wy = cols["t"], cols["roll"], cols["pitch"], cols["wx_body"], cols["wy_body"]
         every = 4  # 125 Hz is plenty for the figure and keeps the PNG small
         for ax, y in zip(axes.flat, [wx, wy, roll, pitch]):
-            ax.plot(t[::every], y[::every], color=COLORS[c], lw=0.6, label=c)
+            ax.plot(t[::every], y[::every], color=COLORS[c], ls=STYLES[c], lw=0.7, label=c)
     titles = ["roll rate (rad/s)", "pitch rate (rad/s)", "roll (rad)", "pitch (rad)"]
     for ax, title in zip(axes.flat, titles):
         ax.set_title(title, fontsize=10)
         ax.grid(alpha=0.3)
+        ax.axvline(PUSH_TIME, color="grey", lw=0.8)
+        ax.annotate("100 N push", (PUSH_TIME, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -10),
+                    textcoords="offset points", fontsize=7, color="grey")
     for ax in axes[1]:
         ax.set_xlabel("time since walking started (s)")
     axes[0][0].legend(fontsize=8, loc="upper left")
@@ -58,10 +63,11 @@ def plot_peaks(sweep_dir, figure_dir):
                 xs.append(j + (i - 1) * width)
                 ys.append(float(r[key]))
                 fell.append(r["fell"] == "true")
-            ax.bar(xs, ys, width, color=COLORS[c], label=c)
+            ax.bar(xs, ys, width, color=COLORS[c], label=c, edgecolor="black", linewidth=0.5)
+            label_bars(ax, xs, ys, "{:.2f}")
             for x, y, f in zip(xs, ys, fell):
                 if f:
-                    ax.text(x, y, "fell", ha="center", va="bottom", fontsize=7)
+                    ax.annotate("fell", (x, y), textcoords="offset points", xytext=(0, 10), ha="center", fontsize=7)
         ax.set_xticks(range(len(swings)))
         ax.set_xticklabels([f"swing {s} s" for s in swings])
         ax.set_title("peak |roll| (rad)" if k == 0 else "peak |pitch| (rad)", fontsize=10)

@@ -17,10 +17,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from experiment_log import walk_columns  # noqa: E402
+from experiment_log import COLORS, STYLES, walk_columns  # noqa: E402
 
 PROFILES = ["default-like", "quiet"]
-COLORS = {"default-like": "tab:red", "quiet": "tab:blue"}
 
 
 def main():
@@ -52,9 +51,10 @@ def main():
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.5))
     xs = [float(s) for s in speeds]
     for p in PROFILES:
-        axes[0].plot(xs, rel[p], "o-", color=COLORS[p], label=p)
-        axes[1].plot(xs, [float(get[(p, s)]["touchdown_speed_mean_mps"]) for s in speeds], "o-", color=COLORS[p])
-        axes[2].plot(xs, [float(get[(p, s)]["stride_length_m"]) for s in speeds], "o-", color=COLORS[p])
+        style = dict(color=COLORS[p], ls=STYLES[p], marker="o" if p == "quiet" else "s")
+        axes[0].plot(xs, rel[p], label=p, **style)
+        axes[1].plot(xs, [float(get[(p, s)]["touchdown_speed_mean_mps"]) for s in speeds], **style)
+        axes[2].plot(xs, [float(get[(p, s)]["stride_length_m"]) for s in speeds], **style)
     axes[0].set_ylabel("impact-noise proxy, dB(rel)")
     axes[0].set_title("noise proxy (0 dB = default-like)", fontsize=10)
     axes[1].set_title("mean touchdown normal speed (m/s)", fontsize=10)
@@ -74,7 +74,7 @@ def main():
             continue
         c = walk_columns(log, ["vx", "wx_body", "wy_body"])
         for ax, n in zip(axes, ["vx", "wy_body", "wx_body"]):
-            ax.plot(c["t"][::2], c[n][::2], color=COLORS[p], lw=0.6, label=p)
+            ax.plot(c["t"][::2], c[n][::2], color=COLORS[p], ls=STYLES[p], lw=0.7, label=p)
     for ax, title in zip(axes, ["forward velocity (m/s, world x)", "pitch rate (rad/s)", "roll rate (rad/s)"]):
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3)

@@ -17,7 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from experiment_log import COLORS, CONTROLLERS, walk_columns  # noqa: E402
+from experiment_log import COLORS, CONTROLLERS, STYLES, walk_columns  # noqa: E402
 
 def yaw_rates(log_path):
     """Time since walking, commanded and achieved (world z) yaw rate, at 500 Hz."""
@@ -58,7 +58,7 @@ def main():
         if not os.path.exists(log):
             continue
         t, cmd, rate = yaw_rates(log)
-        ax.plot(t[::5], rate[::5], color=COLORS[c], lw=0.7, label=f"{c} (achieved)")
+        ax.plot(t[::5], rate[::5], color=COLORS[c], ls=STYLES[c], lw=0.8, label=f"{c} (achieved)")
         r = results.get(c, {})
         fell = r.get("fell") == "true"
         print(f"| {c} | {'yes' if fell else 'no'} | {r.get('failure_time_s', '') if fell else '-'} | "

@@ -15,7 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from experiment_log import COLORS, CONTROLLERS  # noqa: E402
+from experiment_log import COLORS, CONTROLLERS, label_bars  # noqa: E402
 
 
 def main():
@@ -42,10 +42,13 @@ def main():
     for i, c in enumerate(CONTROLLERS):
         xs = [j + (i - 1) * width for j in range(len(terrains))]
         ys = [counts.get((c, t), (0, 0))[0] for t in terrains]
-        ax.bar(xs, ys, width, color=COLORS[c], label=c)
+        ax.bar(xs, ys, width, color=COLORS[c], label=c, edgecolor="black", linewidth=0.5)
+        label_bars(ax, xs, ys)
+    trials = max(n for _, n in counts.values()) if counts else 0
+    ax.set_ylim(0, trials * 1.15 + 1)
     ax.set_xticks(range(len(terrains)))
     ax.set_xticklabels(terrains)
-    ax.set_ylabel("trials without a fall")
+    ax.set_ylabel(f"trials without a fall (of {trials})")
     ax.set_title("E4: blind walking at 0.6 m/s over randomised terrain (simulation)", fontsize=10)
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=8)

@@ -17,9 +17,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from experiment_log import walk_columns  # noqa: E402
+from experiment_log import COLORS, STYLES, walk_columns  # noqa: E402
 
-PROFILES = {"stairs": "tab:blue", "default-like": "tab:red"}
+PROFILES = {p: COLORS[p] for p in ["stairs", "default-like"]}
 LEGS = ["FR", "FL", "RR", "RL"]
 
 
@@ -32,7 +32,7 @@ def plot_traces(stairs_dir, figure_dir):
         cols = walk_columns(log, ["roll", "pitch", "z"])
         every = 4
         for ax, name in zip(axes, ["roll", "pitch", "z"]):
-            ax.plot(cols["t"][::every], cols[name][::every], color=color, lw=0.7, label=p)
+            ax.plot(cols["t"][::every], cols[name][::every], color=color, ls=STYLES[p], lw=0.8, label=p)
     for ax, title in zip(axes, ["roll (rad)", "pitch (rad)", "trunk height (m)"]):
         ax.set_ylabel(title, fontsize=9)
         ax.grid(alpha=0.3)

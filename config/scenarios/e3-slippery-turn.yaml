@@ -1,5 +1,5 @@
-# E3 turning on a slippery floor (a "soapy whiteboard", mu ~ 0.1-0.2; shared/reference/simulation.md
-# §3.2): turning in place with the yaw-rate command ramped from 0 to 6 rad/s over 48 s, until the
+# E3 turning on a slippery floor (a "soapy whiteboard", mu ~ 0.1-0.2; docs/references.md
+# [terrain]): turning in place with the yaw-rate command ramped from 0 to 6 rad/s over 48 s, until the
 # robot falls. The feet have contact priority in the model, so their friction coefficient is the
 # contact's: mismatch.foot_friction sets the floor's slipperiness. The largest yaw rate held for
 # a second before a fall is the experiment's result (tools/plot_e3.py).

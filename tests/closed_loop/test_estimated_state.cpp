@@ -32,7 +32,9 @@ TEST(EstimatedState, WalksAsOnGroundTruth) {
   const experiments::RunSummary truth = experiments::runSimulation(o);
   EXPECT_FALSE(estimated.fell) << estimated.failure_reason;
   EXPECT_FALSE(truth.fell) << truth.failure_reason;
-  EXPECT_NEAR(estimated.mean_forward_speed_mps, truth.mean_forward_speed_mps, 0.03);
+  // Within 0.5 %: the filter moves a stance foot's centre as the sphere rolls, so the estimated
+  // position keeps up with the walk (held still, the roll pulled it back: 1.4 % too fast on the truth).
+  EXPECT_NEAR(estimated.mean_forward_speed_mps, truth.mean_forward_speed_mps, 0.005 * truth.mean_forward_speed_mps);
   EXPECT_LT(estimated.max_abs_roll_rad, 0.1);
   EXPECT_LT(estimated.max_abs_pitch_rad, 0.1);
 }

@@ -4,9 +4,8 @@
 //
 // Bounds: the robot must not fall (trunk above 0.15 m, |roll|, |pitch| < 1 rad, no
 // safety trip), and |roll|, |pitch| stay under 0.25 rad. A trotting Go1 that keeps
-// its attitude within about 15 degrees is still walking in balance; the convex MPC
-// on the same scenario leaves those bounds (falls, roll and pitch beyond 0.7 rad),
-// which is the paper's result, and the last test checks that contrast too.
+// its attitude within about 15 degrees is still walking in balance. The last test sets the
+// NMPC against the fixed-rate convex MPC on the same scenario and the same metrics.
 #include <gtest/gtest.h>
 
 #include "quietstep/experiments/simulation_run.h"
@@ -43,22 +42,27 @@ TEST(NmpcClosedLoop, WalksAgainstTheHandlersDrag) {
   expectBalanced(experiments::runSimulation(o));
 }
 
-TEST(NmpcClosedLoop, WalksAgainstDragAndAPush) {
-  RunOptions o = slowTrot("nmpc");
-  o.drag_force = 25.0;
+RunOptions dragAndPush(const std::string& controller) {
+  RunOptions o = slowTrot(controller);
+  o.drag_force = 25.0;   // backward and upward at 45 deg, at the harness point
   o.push_force = 100.0;  // sideways, 0.01 s, 10 s into the walk
   o.push_time = 10.0;
-  expectBalanced(experiments::runSimulation(o));
+  return o;
 }
 
-TEST(NmpcClosedLoop, TheFixedRateConvexMpcDoesNotManageTheSameScenario) {
-  // The paper's comparison: same WBIC, gait, footholds and disturbance; only the MPC differs.
-  RunOptions o = slowTrot("cmpc-fixed");
-  o.drag_force = 25.0;
-  o.push_force = 100.0;
-  o.push_time = 10.0;
-  const experiments::RunSummary s = experiments::runSimulation(o);
-  EXPECT_TRUE(s.fell || s.max_abs_roll_rad > kAttitudeBound || s.max_abs_pitch_rad > kAttitudeBound);
+// The paper's comparison, on one scenario and the same metrics: the same WBIC, gait, footholds and
+// disturbances, only the MPC differs. The NMPC stays balanced, and its peak roll and RMS pitch rate are
+// under half the fixed-rate convex MPC's (E1 measures about a quarter; an NMPC no better than the
+// convex MPC, or a convex MPC that became as steady, fails this).
+TEST(NmpcClosedLoop, UnderDragAndAPushRollsAndPitchesUnderHalfAsMuchAsTheFixedRateConvexMpc) {
+  const experiments::RunSummary nmpc = experiments::runSimulation(dragAndPush("nmpc"));
+  expectBalanced(nmpc);
+  const experiments::RunSummary cmpc = experiments::runSimulation(dragAndPush("cmpc-fixed"));
+  EXPECT_LT(nmpc.max_abs_roll_rad, 0.5 * cmpc.max_abs_roll_rad)
+      << "nmpc " << nmpc.max_abs_roll_rad << " rad, cmpc-fixed " << cmpc.max_abs_roll_rad << " rad";
+  EXPECT_LT(nmpc.rms_pitch_rate_radps, 0.5 * cmpc.rms_pitch_rate_radps)
+      << "nmpc " << nmpc.rms_pitch_rate_radps << " rad/s, cmpc-fixed " << cmpc.rms_pitch_rate_radps << " rad/s";
+  EXPECT_LT(nmpc.rms_roll_rate_radps, cmpc.rms_roll_rate_radps);
 }
 
 }  // namespace

@@ -84,9 +84,11 @@ TEST(StairPerception, MapOfTheStairsIsAccurateWithinOneAndAHalfMetres) {
 
 // The guide-dog sequence on the course: walk to the stairs, stop with both front feet on the first
 // step and the rear feet on the floor, climb on "go", stop on the landing before the ramp, descend on
-// the second "go" -- without falling. Parameter 0: the paper's course as drawn; 1..10: the stair
-// dimensions and the start pose jittered from the seed (sim/terrain.h), with the sensor noise, biases
-// and depth noise drawn from the same seed.
+// the second "go" -- without falling or stubbing a toe on a riser. Parameter 0: the paper's course as
+// drawn; otherwise the stair dimensions and the start pose jittered from the seed (sim/terrain.h), with
+// the sensor noise, biases and depth noise drawn from the same seed. The seeds are not the ones the stair
+// behaviour was tuned on (1-10): 108 and 118 of the report's evaluation seeds (without the footstep
+// planner's level lock a foot meets a riser there) and 121-129, used nowhere else.
 class StairGuideCourse : public ::testing::TestWithParam<unsigned> {};
 
 TEST_P(StairGuideCourse, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
@@ -120,6 +122,7 @@ TEST_P(StairGuideCourse, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
     }
   });
   EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_EQ(s.side_touchdowns, 0.0) << "a foot's first contact was on a riser";
   EXPECT_TRUE(checked_step_pause);
   EXPECT_TRUE(checked_top_pause);
   EXPECT_EQ(s.stair_pauses, 2.0);
@@ -129,7 +132,7 @@ TEST_P(StairGuideCourse, PausesAtTheFirstStepClimbsPausesAtTheTopAndDescends) {
   EXPECT_GT(s.final_x_m, ramp_end - 0.3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, StairGuideCourse, ::testing::Range(0u, 11u));
+INSTANTIATE_TEST_SUITE_P(Seeds, StairGuideCourse, ::testing::Values(0u, 108u, 118u, 121u, 122u, 123u, 124u, 125u, 126u, 127u, 128u, 129u));
 
 }  // namespace
 }  // namespace quietstep::sim

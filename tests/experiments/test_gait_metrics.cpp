@@ -200,6 +200,17 @@ TEST(ForceRate, IsTheMeanSquareOverTouchdownWindowsInDb) {
   EXPECT_TRUE(std::isinf(forceRateDb({})));
 }
 
+TEST(SideTouchdowns, CountsFirstContactsWithinSixtyDegreesOfHorizontal) {
+  std::vector<robot::TouchdownEvent> events(5);
+  events[0].normal_world = Vec3::UnitZ();                                   // a tread
+  events[1].normal_world = -Vec3::UnitX();                                  // a riser, foot in front of it
+  events[2].normal_world = Vec3(std::sin(1.0), 0.0, std::cos(1.0));         // 57° from vertical: an edge, top
+  events[3].normal_world = Vec3(std::sin(1.1), 0.0, std::cos(1.1));         // 63°: an edge, from the side
+  events[4].normal_world = Vec3(0.0, std::sin(1.3), std::cos(1.3));         // a block's side
+  EXPECT_EQ(sideTouchdowns(events), 3);
+  EXPECT_EQ(sideTouchdowns({}), 0);
+}
+
 // ---- Stepping ----
 
 TEST(StrideSummary, ConstantRateTrotHasItsStrideAndFrequency) {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "quietstep/common/build_info.h"
 #include "quietstep/common/config_reader.h"
 #include "quietstep/common/paths.h"
 #include "quietstep/experiments/scenario.h"
@@ -153,7 +154,8 @@ class SweepTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   // A stand-in for the simulation: each run writes a summary.json quoting its scenario's speed.
   static int fakeRun(const sim::RunOptions& run) {
-    std::ofstream(run.output_dir + "/summary.json") << "{\"fell\": false, \"vx\": " << run.speed << "}\n";
+    std::ofstream(run.output_dir + "/summary.json")
+        << "{\"fell\": false, \"vx\": " << run.speed << ", \"commit\": \"" << buildCommit() << "\"}\n";
     return 0;
   }
   fs::path dir_;
@@ -168,6 +170,20 @@ TEST_F(SweepTest, ExpandsTheCrossProductWithLabelsAndDottedKeys) {
   EXPECT_EQ(s.runs[3].scenario["command"]["vx"].as<double>(), 1.2);
   EXPECT_EQ(s.runs[3].scenario["duration"].as<double>(), 2.0);
   EXPECT_EQ(s.runs[0].scenario["duration"].as<double>(), 1.0);
+}
+
+// A subset of a sweep's runs assigned back (as the claims smoke does) keeps each run's own
+// scenario: YAML::Node's assignment writes through, so SweepRun copies deeply.
+TEST_F(SweepTest, AssigningASubsetOfRunsKeepsEachRunsScenario) {
+  Sweep s = loadSweep((dir_ / "sweep.yaml").string());
+  const std::vector<SweepRun> subset{s.runs[1], s.runs[3]};
+  s.runs = subset;
+  ASSERT_EQ(s.runs.size(), 2u);
+  EXPECT_EQ(s.runs[0].scenario["controller"].Scalar(), "cmpc-fast");
+  EXPECT_EQ(s.runs[0].scenario["command"]["vx"].as<double>(), 1.2);
+  EXPECT_EQ(s.runs[1].scenario["controller"].Scalar(), "nmpc");
+  s.runs[0].scenario["duration"] = 7.0;  // a copy is independent of the run it came from
+  EXPECT_EQ(subset[0].scenario["duration"].as<double>(), 2.0);
 }
 
 TEST_F(SweepTest, AnInvalidRunIsReportedBeforeAnythingRuns) {
@@ -199,10 +215,30 @@ TEST_F(SweepTest, RunsEveryRunOnceAndSkipsFinishedRunsWhenRerun) {
   std::ifstream csv(dir_ / "out" / "results.csv");
   std::string header, line;
   std::getline(csv, header);
-  EXPECT_EQ(header, "run,controller,speed,fell,vx");
+  EXPECT_EQ(header, "run,controller,speed,fell,vx,commit");
   std::getline(csv, line);
-  EXPECT_EQ(line, "\"controller=cmpc-fast,speed=slow\",cmpc-fast,slow,false,0.6");
+  EXPECT_EQ(line, "\"controller=cmpc-fast,speed=slow\",cmpc-fast,slow,false,0.6," + std::string(buildCommit()));
   EXPECT_TRUE(fs::exists(dir_ / "out" / "results.md"));
+}
+
+// A finished run is kept only if this build ran it on the same scenario: another commit's result, an
+// edited scenario, or --force run it again.
+TEST_F(SweepTest, StaleRunsRunAgain) {
+  Sweep s = loadSweep((dir_ / "sweep.yaml").string());
+  experiments::SweepOptions so;
+  so.run = fakeRun;
+  so.progress = false;
+  ASSERT_EQ(experiments::runSweep(s, so).ran, 4);
+  const fs::path other = dir_ / "out" / "controller=nmpc,speed=slow" / "summary.json";
+  std::ofstream(other) << "{\"fell\": false, \"vx\": 0.6, \"commit\": \"0123456789ab\"}\n";
+  s.runs[0].scenario["duration"] = 3.0;  // the first run's scenario changed since
+  experiments::SweepResult r = experiments::runSweep(s, so);
+  EXPECT_EQ(r.ran, 2);
+  EXPECT_EQ(r.skipped, 2);
+  so.force = true;
+  r = experiments::runSweep(s, so);
+  EXPECT_EQ(r.ran, 4);
+  EXPECT_EQ(r.skipped, 0);
 }
 
 }  // namespace

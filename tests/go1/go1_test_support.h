@@ -29,7 +29,7 @@ inline std::uint32_t referenceCrcBytes(const std::vector<std::uint8_t>& bytes) {
   return crc;
 }
 
-// The word-wise CRC of go1.md §2.5 expressed with the byte-wise reference: feeding a little-endian
+// The word-wise CRC (docs/references.md [go1-sdk]) expressed with the byte-wise reference: feeding a little-endian
 // u32 from bit 31 down is feeding its bytes in big-endian order.
 inline std::uint32_t referenceCrcWords(const std::uint8_t* data, std::size_t num_words) {
   std::vector<std::uint8_t> big_endian;

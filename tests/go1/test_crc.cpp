@@ -1,4 +1,4 @@
-// The Go1 CRC (go1.md §2.5) against an independent bit-by-bit reference, catalogued check
+// The Go1 CRC (docs/references.md [go1-sdk]) against an independent bit-by-bit reference, catalogued check
 // values and the algebraic residue property of a CRC without final XOR.
 #include <gtest/gtest.h>
 

@@ -99,7 +99,7 @@ TEST(Go1Mapping, CommandSurvivesTheWireWithinItsFixedPointSteps) {
     SCOPED_TRACE("joint " + std::to_string(i));
     EXPECT_NEAR(back.joints[i].q_des, c.joints[i].q_des, 1e-6);  // float32
     EXPECT_NEAR(back.joints[i].qd_des, c.joints[i].qd_des, 1e-6);
-    EXPECT_NEAR(back.joints[i].tau_ff, c.joints[i].tau_ff, 1.0 / 256);  // truncation steps (go1.md §2.4)
+    EXPECT_NEAR(back.joints[i].tau_ff, c.joints[i].tau_ff, 1.0 / 256);  // truncation steps (docs/references.md [go1-sdk])
     EXPECT_NEAR(back.joints[i].kp, c.joints[i].kp, 1.0 / 32);
     EXPECT_NEAR(back.joints[i].kd, c.joints[i].kd, 1.0 / 16);
   }

@@ -1,4 +1,4 @@
-// LowCmd (614 bytes on the wire, go1.md §2.4): round trips, byte vectors built by hand from the
+// LowCmd (614 bytes on the wire, docs/references.md [go1-sdk]): round trips, byte vectors built by hand from the
 // documented offsets, and every malformed or unrepresentable command refused with its reason.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// LowState (807 bytes on the wire, go1.md §2.4): round trips, byte vectors built by hand from the
+// LowState (807 bytes on the wire, docs/references.md [go1-sdk]): round trips, byte vectors built by hand from the
 // documented offsets, and every malformed or physically impossible state rejected with its reason.
 #include <gtest/gtest.h>
 

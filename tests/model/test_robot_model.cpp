@@ -1,4 +1,4 @@
-// RobotModel against the Go1 facts (go1.md), finite differences and MuJoCo's own
+// RobotModel against the Go1 facts (docs/references.md [go1-urdf]), finite differences and MuJoCo's own
 // forward dynamics.
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
@@ -56,7 +56,7 @@ Vec18 velocityVector(const RobotState& s) {
 
 TEST(RobotModel, LoadsAndMatchesGo1Facts) {
   RobotModel model(test::go1Model());
-  // URDF-24 with rotors and feet: 13.099 kg (go1.md §1.3).
+  // URDF-24 with rotors and feet: 13.099 kg (docs/references.md [go1-sdk]).
   EXPECT_NEAR(model.totalMass(), 13.0994, 1e-3);
   for (Leg leg : kAllLegs) {
     const LegGeometry& g = model.legGeometry(leg);
@@ -88,7 +88,7 @@ TEST(RobotModel, ZeroPoseFootprint) {
 
 TEST(RobotModel, NominalStandingHeight) {
   // MJCF "home" pose (0, 0.9, -1.8): foot exactly under the thigh joint; with r = 0.02
-  // the trunk stands 0.2848 m above the ground (go1.md §1.5: 0.285).
+  // the trunk stands 0.2848 m above the ground (the URDF stand pose: 0.285).
   RobotModel model(test::go1Model());
   const auto feet = model.footPositionsBody(nominalPose(0.9, -1.8));
   for (Leg leg : kAllLegs) {

@@ -509,7 +509,7 @@ TEST(DepthCamera, PointCloudCarriesTheNoiseModel) {
   const PointCloud cloud = camera.capture(scene.data, 0.0);
   for (size_t i = 0; i < cloud.points.size(); ++i)
     ASSERT_DOUBLE_EQ(cloud.depth_sigma[i], camera.depthSigma(cloud.points[i].z()));
-  // σ_z ∝ Z²: 3.6 mm at 1 m (reference/go1.md §3), quantisation adding under 1 %.
+  // σ_z ∝ Z²: 3.6 mm at 1 m (docs/references.md [d435]), quantisation adding under 1 %.
   EXPECT_NEAR(camera.depthSigma(1.0), 0.08 / (447.0 * 0.05), 0.01 * 0.0036);
   EXPECT_NEAR(camera.depthSigma(2.0) / camera.depthSigma(1.0), 4.0, 1e-12);
   EXPECT_NEAR(cloud.lateral_sigma_per_m, 1.0 / (std::min(camera.fx(), camera.fy()) * std::sqrt(12.0)), 1e-15);

@@ -1,5 +1,5 @@
 // Tests of the touchdown monitor against dropped bodies with known answers: a 3 kg sphere
-// falling 5 cm (shared/reference/simulation.md §2.3: v_n within ~1 % of free fall, m_eff the
+// falling 5 cm (docs/references.md [noise-proxy]: v_n within ~1 % of free fall, m_eff the
 // sphere's mass) and the Go1 dropped onto its feet; resting feet give no new events.
 #include <gtest/gtest.h>
 #include <unistd.h>

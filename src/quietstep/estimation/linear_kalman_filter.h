@@ -7,7 +7,7 @@
 // lever-arm terms w' x r + w x (w x r), 0.1 m/s at a roll rate of 1.5 rad/s on the Go1),
 // and the four foot centres. The published state is the trunk origin's.
 // Predict: the IMU specific force rotated into the world plus gravity is the input,
-//   p += v dt + 1/2 a dt^2,  v += a dt,  feet constant.
+//   p += v dt + 1/2 a dt^2,  v += a dt,  a foot in contact still but for its rolling (rolling_feet).
 // Measurements per foot in contact (7 each, up to 28):
 //   foot - base position        = R r            (r: leg kinematics minus the IMU, trunk frame) (12)
 //   base velocity (foot still)  = -R (w x r + J qd_leg) [+ w_foot x radius z, rolling]  (12)

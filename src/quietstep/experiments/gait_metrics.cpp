@@ -137,6 +137,13 @@ StrideSummary strideSummary(const std::vector<robot::TouchdownEvent>& events) {
   return s;
 }
 
+int sideTouchdowns(const std::vector<robot::TouchdownEvent>& events) {
+  constexpr double kMaxSideNormalZ = 0.5;  // cos 60°
+  return static_cast<int>(std::count_if(events.begin(), events.end(), [](const robot::TouchdownEvent& e) {
+    return e.normal_world.z() < kMaxSideNormalZ;
+  }));
+}
+
 double forceRateDb(const std::vector<robot::TouchdownEvent>& events) {
   if (events.empty()) return -std::numeric_limits<double>::infinity();
   double sum = 0.0;
@@ -148,6 +155,22 @@ double tiltAngle(const Mat3& rotation_world_body) {
   // The body z axis in the world; atan2 keeps small tilts accurate (acos of R(2,2) would not).
   const Vec3 z_body = rotation_world_body.col(2);
   return std::atan2(z_body.head<2>().norm(), z_body.z());
+}
+
+
+// ---- Moving average ----
+
+void MovingAverageMax::add(double t, double x) {
+  constexpr double kEps = 1e-9;
+  if (first_ < 0.0) first_ = t;
+  samples_.emplace_back(t, x);
+  sum_ += x;
+  // Keep the samples of (t - window, t].
+  while (samples_.front().first <= t - window_ + kEps) {
+    sum_ -= samples_.front().second;
+    samples_.pop_front();
+  }
+  if (t - first_ + kEps >= window_) best_ = std::max(best_, sum_ / static_cast<double>(samples_.size()));
 }
 
 }  // namespace quietstep::experiments::metrics

@@ -1,11 +1,13 @@
 #pragma once
 // Gait and impact-noise metrics of a run as pure functions of recorded signals (no MuJoCo).
 //
-// The impact-noise proxy follows shared/reference/simulation.md §2.3: it is a simulation
+// The impact-noise proxy follows docs/references.md [noise-proxy]: it is a simulation
 // proxy, dB(rel) — no spectrum, no A-weighting, never dBA. Only differences between
 // controllers on the same floor mean anything; the absolute levels here (re 1 W, re 1 J)
 // exist so that a script can take those differences against a baseline run.
+#include <deque>
 #include <limits>
+#include <utility>
 #include <optional>
 #include <vector>
 
@@ -33,6 +35,20 @@ class SignalStats {
  private:
   long count_ = 0;
   double sum_ = 0.0, sum_sq_ = 0.0, peak_abs_ = 0.0;
+};
+
+// The largest mean of a signal over any `window` seconds (a moving average's maximum; 0 until the
+// first full window). Samples come in time order.
+class MovingAverageMax {
+ public:
+  explicit MovingAverageMax(double window) : window_(window) {}
+  void add(double t, double x);
+  double max() const { return best_; }
+
+ private:
+  double window_;
+  std::deque<std::pair<double, double>> samples_;  // (t, x) within the last window
+  double sum_ = 0.0, best_ = 0.0, first_ = -1.0;
 };
 
 // First-order Butterworth high-pass, H(s) = s / (s + ω_c), discretised by the bilinear
@@ -113,6 +129,10 @@ struct StrideSummary {
   double step_frequency_hz = 0.0;
 };
 StrideSummary strideSummary(const std::vector<robot::TouchdownEvent>& events);
+
+// Touchdowns on a side face (a stair riser, a block's side): the first contact's normal within 60°
+// of horizontal (normal z < 0.5) -- a stubbed toe rather than a step onto a tread.
+int sideTouchdowns(const std::vector<robot::TouchdownEvent>& events);
 
 // Contact force rate, L_F = 10·log10(mean over touchdown windows of (dF_n/dt)²) re 1 (N/s)²;
 // -inf for no events. Depends strongly on solref and the time step: compare at fixed ones.

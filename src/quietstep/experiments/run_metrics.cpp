@@ -9,7 +9,7 @@ namespace quietstep::experiments {
 
 namespace {
 // High-pass cutoff of the torque-ripple proxy: above the gait and body motion (< 10 Hz), in the
-// 30-50 Hz band of shared/reference/simulation.md §2.3 (b); the control rate (500 Hz) resolves it.
+// 30-50 Hz band of actuator chatter (docs/references.md [noise-proxy]); the control rate (500 Hz) resolves it.
 constexpr double kTorqueRippleCutoffHz = 40.0;
 }  // namespace
 
@@ -65,6 +65,7 @@ void RunMetrics::addSignals(const sim::TickSample& s) {
   // Roll and pitch rates: body-frame angular velocity about x and y.
   roll_rate_.add(st.omega_body.x());
   pitch_rate_.add(st.omega_body.y());
+  yaw_rate_held_.add(s.phase_time, st.omegaWorld().z());
   tilt_.add(metrics::tiltAngle(st.rotation()));
   // Torque ripple of the motors' applied torque (tau_est: exact in the simulator), at the
   // sample rate; the filter needs the period, known from the second sample on.
@@ -112,6 +113,7 @@ void RunMetrics::finish(RunSummary& r) const {
   r.mean_forward_speed_mps = sum_vx_ / ns;
   r.mean_lateral_speed_mps = sum_vy_ / ns;
   r.mean_yaw_rate_radps = sum_yaw_rate_ / ns;
+  r.max_yaw_rate_held_1s_radps = yaw_rate_held_.max();
   r.mean_height_m = sum_height_ / ns;
   r.max_height_error_m = max_height_error_;
   r.horizontal_drift_m = (last_position_ - first_position_).head<2>().norm();
@@ -138,6 +140,7 @@ void RunMetrics::finishGait(RunSummary& r) const {
   const double window = last_phase_time_;
   r.touchdowns = static_cast<double>(touchdowns_.size());
   r.touchdown_rate_hz = window > 0.0 ? touchdowns_.size() / window : 0.0;
+  r.side_touchdowns = metrics::sideTouchdowns(touchdowns_);
   const metrics::SpeedSummary speed = metrics::touchdownNormalSpeed(touchdowns_);
   r.touchdown_speed_mean_mps = speed.mean_mps;
   r.touchdown_speed_p95_mps = speed.p95_mps;

@@ -36,6 +36,7 @@ class RunMetrics {
   behavior::StairPhase stair_phase_ = behavior::StairPhase::kWalking;
   // Walking phase: body-frame roll and pitch rates, tilt from level, vertical acceleration.
   metrics::SignalStats roll_rate_, pitch_rate_, tilt_, vertical_accel_;
+  metrics::MovingAverageMax yaw_rate_held_{1.0};  // world-frame yaw rate over any 1 s
   metrics::BackwardDifference vertical_velocity_rate_;  // of every sample, so the phase's first one has a rate
   std::optional<metrics::TorqueRipple> torque_ripple_;  // made once the sample period is known
   double last_sample_time_ = -1.0;

@@ -19,6 +19,7 @@ std::string field(const char* key, double value) { return std::string("  \"") + 
 // The dB keys are a simulation proxy, dB(rel): compare them only against a baseline run.
 std::string RunSummary::gaitJson() const {
   return field("touchdowns", touchdowns) + field("touchdown_rate_hz", touchdown_rate_hz) +
+         field("side_touchdowns", side_touchdowns) +
          field("touchdown_speed_mean_mps", touchdown_speed_mean_mps) +
          field("touchdown_speed_p95_mps", touchdown_speed_p95_mps) +
          field("touchdown_effective_mass_mean_kg", touchdown_effective_mass_mean_kg) +
@@ -46,6 +47,7 @@ std::string RunSummary::toJson() const {
     << "  \"mean_forward_speed_mps\": " << mean_forward_speed_mps << ",\n"
     << "  \"mean_lateral_speed_mps\": " << mean_lateral_speed_mps << ",\n"
     << "  \"mean_yaw_rate_radps\": " << mean_yaw_rate_radps << ",\n"
+    << "  \"max_yaw_rate_held_1s_radps\": " << max_yaw_rate_held_1s_radps << ",\n"
     << "  \"rms_roll_rate_radps\": " << rms_roll_rate_radps << ",\n"
     << "  \"rms_pitch_rate_radps\": " << rms_pitch_rate_radps << ",\n"
     << "  \"max_abs_roll_rad\": " << max_abs_roll_rad << ",\n"
@@ -72,9 +74,20 @@ std::string RunSummary::toJson() const {
     << "  \"rms_pitch_rad\": " << rms_pitch_rad << ",\n"
     << "  \"stair_pauses\": " << stair_pauses << ",\n"
     << "  \"final_stair_phase\": " << jsonString(final_stair_phase) << ",\n"
+    << "  \"course_completed\": " << (course_completed ? "true" : "false") << ",\n"
+    << "  \"commit\": " << jsonString(commit) << ",\n"
     << "  \"wall_time_s\": " << wall_time_s << "\n"
     << "}\n";
   return s.str();
+}
+
+bool courseCompleted(const RunSummary& s, const sim::StairGeometry& g) {
+  constexpr double kAboveLanding = 0.25;  // m, trunk origin above the top step: standing on the landing
+  constexpr double kPastRampFoot = -0.3;  // m along x: the trunk origin is this far from the ramp's foot
+  const double top = g.steps * g.rise;
+  const double ramp_foot = g.start + (g.steps - 1) * g.tread + g.landing + top / std::tan(g.ramp_slope);
+  return !s.fell && s.stair_pauses == 2.0 && s.max_trunk_z_m > top + kAboveLanding &&
+         s.final_x_m > ramp_foot + kPastRampFoot;
 }
 
 std::string summaryText(const RunSummary& s, const std::string& out_dir) {

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "quietstep/common/types.h"
+#include "quietstep/sim/terrain.h"
 
 namespace quietstep::experiments {
 
@@ -17,6 +18,7 @@ struct RunSummary {
   double mean_forward_speed_mps = 0.0;  // body-frame forward speed, steady-state window
   double mean_lateral_speed_mps = 0.0;
   double mean_yaw_rate_radps = 0.0;
+  double max_yaw_rate_held_1s_radps = 0.0;  // the largest world-frame yaw rate averaged over 1 s (E3)
   double rms_roll_rate_radps = 0.0;
   double rms_pitch_rate_radps = 0.0;
   double max_abs_roll_rad = 0.0;
@@ -41,6 +43,7 @@ struct RunSummary {
   // (JSON null) when there was nothing to measure.
   double touchdowns = 0.0;                // foot touchdowns (>= 30 ms airborne before contact)
   double touchdown_rate_hz = 0.0;         // touchdowns per second
+  double side_touchdowns = 0.0;           // of them, first contact on a side face (a stubbed toe)
   double touchdown_speed_mean_mps = 0.0;  // foot normal speed on the step before contact
   double touchdown_speed_p95_mps = 0.0;
   double touchdown_effective_mass_mean_kg = 0.0;  // 1 / (n' J M^-1 J' n) at the foot
@@ -66,11 +69,18 @@ struct RunSummary {
   double rms_pitch_rad = 0.0;
   double stair_pauses = 0.0;      // entries into pause_at_step or pause_at_top
   std::string final_stair_phase;  // behavior::StairPhase at the end
+  // The stairs course (terrain type course) done as the guide-dog course asks: no fall, both pauses,
+  // up to the landing and down past the foot of the ramp (courseCompleted). False on other terrain.
+  bool course_completed = false;
+  std::string commit;             // of the code that ran it (common/build_info.h)
   double wall_time_s = 0.0;
 
   std::string toJson() const;
   std::string gaitJson() const;  // the gait and impact keys of toJson()
 };
+
+// The stairs course of `terrain` completed by the run of `summary` (see RunSummary::course_completed).
+bool courseCompleted(const RunSummary& summary, const sim::StairGeometry& terrain);
 
 // The summary as `quietstep run` prints it; `out_dir` ("" = none) is where the files went.
 std::string summaryText(const RunSummary& summary, const std::string& out_dir);

@@ -224,6 +224,9 @@ sim::RunOptions scenarioFromYaml(const YAML::Node& input, const std::string& ori
     r.read("profile", o.controller.profile, {});
     r.read("scene", o.scene, {});
     r.read("duration", o.duration, 0.1, 3600.0);
+    bool stand = false;
+    r.read("stand", stand);
+    o.walk = !stand;
     readMismatch(r.child("mismatch"), o);
     readSensors(r.child("sensors"), o);
     readCamera(r.child("camera"), o);

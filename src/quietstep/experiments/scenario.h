@@ -11,6 +11,7 @@
 //   controller_overrides: {gait: {swing_time: 0.3, stance_time: 0.3}, mpc: {horizon: 20, dt: 0.03}}
 //   scene: flat
 //   duration: 20                     # s of walking after the start-up
+//   stand: false                     # true: stand still for the duration instead of walking
 //   command: {vx: 1.2}               # constant, or a profile:
 //   # command: [{t: 0, vx: 0.6}, {t: 10, vx: 1.2}]
 //   disturbances:

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "quietstep/common/build_info.h"
 #include "quietstep/common/statistics.h"
 #include "quietstep/experiments/csv_log.h"
 #include "quietstep/experiments/gait_metrics.h"
@@ -74,6 +75,7 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
   summary.commanded_speed_mps = o.walk ? session.scriptedCommand(timeline.walk_start).vx : 0.0;
   summary.scenario = o.scenario_name;
   summary.estimator = o.controller.estimator;
+  summary.commit = buildCommit();
   const double dt = session.config().control_dt;
   const long ticks = std::lround(timeline.end / dt);
   bool wrote_pause_map = false;
@@ -112,6 +114,7 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
   if (video) video->finish();
   metrics.addTouchdowns(session.robot().touchdowns(), timeline.walk_start);
   metrics.finish(summary);
+  if (o.terrain.type == "course") summary.course_completed = courseCompleted(summary, sim::stairGeometry(o.terrain));
   addSolverStatistics(session.controller(), summary);
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (!o.output_dir.empty()) writeSummary(o.output_dir, summary);

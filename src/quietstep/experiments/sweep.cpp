@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "quietstep/common/build_info.h"
 #include "quietstep/common/config_reader.h"
 #include "quietstep/common/paths.h"
 #include "quietstep/experiments/run_summary.h"
@@ -168,6 +169,24 @@ struct Child {
   ::_exit(code);
 }
 
+std::string scenarioText(const SweepRun& run) { return YAML::Dump(run.scenario) + "\n"; }
+
+// A finished run is kept only when this build ran it (its summary's commit is this binary's) on the
+// scenario the sweep now expands to; anything else runs again.
+bool finishedHere(const fs::path& dir, const SweepRun& run) {
+  if (!fs::exists(dir / "summary.json") || !fs::exists(dir / "scenario.yaml")) return false;
+  try {
+    const YAML::Node summary = YAML::LoadFile((dir / "summary.json").string());
+    if (!summary["commit"] || summary["commit"].Scalar() != buildCommit()) return false;
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+  std::ifstream in(dir / "scenario.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str() == scenarioText(run);
+}
+
 pid_t startRun(const SweepOptions& options, const fs::path& dir) {
   std::fflush(stdout);  // the child must not write the parent's buffered output again
   std::fflush(stderr);
@@ -205,7 +224,7 @@ SweepResult runSweep(const Sweep& sweep, const SweepOptions& options) {
   SweepResult result;
   std::vector<size_t> todo;
   for (size_t i = 0; i < sweep.runs.size(); ++i) {
-    if (fs::exists(out / sweep.runs[i].folder / "summary.json"))
+    if (!options.force && finishedHere(out / sweep.runs[i].folder, sweep.runs[i]))
       ++result.skipped;
     else
       todo.push_back(i);
@@ -221,7 +240,7 @@ SweepResult runSweep(const Sweep& sweep, const SweepOptions& options) {
       const fs::path tmp = out / (run.folder + ".tmp");
       fs::remove_all(tmp);  // a run interrupted last time
       fs::create_directories(tmp);
-      std::ofstream(tmp / "scenario.yaml") << YAML::Dump(run.scenario) << "\n";
+      std::ofstream(tmp / "scenario.yaml") << scenarioText(run);
       running.push_back({startRun(options, tmp), todo[next]});
       ++next;
     }

@@ -5,7 +5,8 @@
 // child process of the sweep that loads its scenario.yaml and runs it through the library
 // (runScenario, exactly as `quietstep run --scenario FILE --out DIR`): a crash or a leak stays in
 // its run. A run's folder appears only when the run finished (it is written under NAME.tmp and
-// renamed), so an interrupted sweep loses no finished run and a re-run skips them.
+// renamed), so an interrupted sweep loses no finished run and a re-run skips them, unless the code
+// (the commit) or the run's scenario changed since.
 //
 //   name: e1-balance
 //   base: config/scenarios/e1-balance.yaml   # the scenario every run starts from
@@ -30,6 +31,18 @@ struct SweepRun {
   std::string folder;                                       // e.g. "controller=nmpc,swing=0.25"
   std::vector<std::pair<std::string, std::string>> labels;  // axis -> value label
   YAML::Node scenario;                                      // the resolved scenario
+
+  // Copies are deep. Assigning one YAML::Node to another writes through to the node it refers to
+  // (yaml-cpp has no rebinding assignment, only reset()), so with the implicit operations a plain
+  // `runs = other_runs` made runs overwrite each other's scenarios.
+  SweepRun() = default;
+  SweepRun(const SweepRun& other) : folder(other.folder), labels(other.labels), scenario(YAML::Clone(other.scenario)) {}
+  SweepRun& operator=(const SweepRun& other) {
+    folder = other.folder;
+    labels = other.labels;
+    scenario.reset(YAML::Clone(other.scenario));
+    return *this;
+  }
 };
 
 struct Sweep {
@@ -51,6 +64,9 @@ int runScenario(const sim::RunOptions& run);
 struct SweepOptions {
   int jobs = 2;          // runs in parallel
   bool progress = true;  // a progress bar on stderr when it is a terminal
+  // Run every run again. Otherwise a finished run is kept when this build ran it (the commit in its
+  // summary.json is this binary's, common/build_info.h) on the same scenario.yaml.
+  bool force = false;
   // What each child process runs (tests replace it); by default runScenario.
   std::function<int(const sim::RunOptions&)> run = runScenario;
 };

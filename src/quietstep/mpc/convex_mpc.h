@@ -1,6 +1,6 @@
 #pragma once
 // Convex MPC of Di Carlo et al. (IROS 2018) as in the MIT Cheetah software
-// (shared/reference/anchors.md §1): a 13-state model linearised about the current
+// (docs/references.md [cmpc]): a 13-state model linearised about the current
 // yaw, condensed into a dense QP over the stance-foot forces and solved by the
 // Goldfarb–Idnani solver. Differences from the MIT code (its known defects fixed):
 // lever arms come from the planned footholds at every horizon step (not the current

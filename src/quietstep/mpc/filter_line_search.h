@@ -1,6 +1,6 @@
 #pragma once
 // Step acceptance of the SQP: the one-entry filter line search of OCS2's multiple-
-// shooting SQP (algorithms.md §3.2, after Wächter & Biegler).
+// shooting SQP (docs/references.md [filter], after Wächter & Biegler).
 //
 // A trial point is judged by its constraint violation g (the norm of the dynamics
 // defects) and its merit (the cost). Starting at alpha = 1 the step is halved until

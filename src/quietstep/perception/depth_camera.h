@@ -1,7 +1,7 @@
 #pragma once
 // A simulated Intel RealSense D435 depth camera: one mj_ray per pixel against the simulator's
 // true state (MuJoCo 2.2.2 has no mj_multiRay), then the D435 stereo model of
-// shared/reference/go1.md §3, returning the valid points in the optical frame (x right, y down,
+// docs/references.md [d435], returning the valid points in the optical frame (x right, y down,
 // z forward). The robot never sees itself: its geoms are in their own geom group
 // (`robot_geom_group`, 1 in models/go1/go1.xml), which the rays skip.
 //
@@ -59,12 +59,12 @@ struct DepthCameraConfig {
   double rate = 10.0;       // Hz; the caller schedules capture() at this rate
   double min_range = 0.18;  // m, of Z: D435 min-Z ≈ fx_native B / 126 at 848 × 480
   double max_range = 3.0;   // m, of Z: the D435's practical range
-  // D435 stereo model (reference/go1.md §3).
+  // D435 stereo model (docs/references.md [d435]).
   double subpixel = 0.08;            // px, s: RMS disparity noise (Intel's recommended value)
   double baseline = 0.050;           // m, B
   double native_fx = 447.0;          // px, focal length of the native 848-px image (the matcher's pixels)
   double disparity_step = 1.0 / 32;  // px, disparity quantisation; 0 = none
-  double dropout = 0.01;             // fraction of pixels lost at random (go1.md: 1-3 %)
+  double dropout = 0.01;             // fraction of pixels lost at random (docs/references.md [d435]: 1-3 %)
   double edge_dropout = 0.5;         // probability that a pixel on the far side of a depth edge is lost (a choice:
                                      // real edges lose a band of about one pixel; no measured figure is public)
   double edge_disparity_jump = 2.0;  // px (native): a 4-neighbour this much nearer makes a depth edge

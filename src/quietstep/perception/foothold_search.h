@@ -1,6 +1,6 @@
 #pragma once
 // Terrain-aware foothold adjustment (Kim et al. ICRA 2020, scored instead of first-found; see
-// shared/reference/algorithms.md §6.2) and the terrain profile under a swing.
+// docs/references.md [footholds]) and the terrain profile under a swing.
 //
 // searchFoothold() looks at the map cells whose centres lie within search_radius of the nominal foothold
 // (and inside the optional kinematic disc) and picks the lowest cost

@@ -1,7 +1,7 @@
 #pragma once
 // Foothold selection: Raibert heuristic with the capture-point feedback term
 // (Di Carlo et al. 2018 / Kim et al. 2019), without the Cheetah defects listed in
-// shared/reference/anchors.md (no dt factor in the lateral term, gain sqrt(h/g)
+// docs/references.md [cmpc] (no dt factor in the lateral term, gain sqrt(h/g)
 // instead of a hard-coded 0.03, a kinematic clamp around the hip).
 //
 // For leg i, with t_td the time until touchdown and T_st the stance time:

@@ -15,7 +15,8 @@ constexpr double kFreezeSwingProgress = 0.6;
 constexpr double kMinHipToFoot = 0.18;
 constexpr double kMinClearance = 0.03;
 // On terrain a landing on another level is taken only early in the swing: the apex is set while the
-// foot lifts, and a late switch onto a step sent the foot into the riser (E5 course, terrain seed 1).
+// foot lifts, and a late switch onto a step sends the foot into the riser (without the lock, E5 course
+// seeds 108 and 118 stub a toe: tests/closed_loop/test_stairs.cpp, claim e5-course-no-stubbed-toe).
 constexpr double kLevelLockProgress = 0.3;
 constexpr double kSameLevel = 0.03;  // m, the elevation map's edge height
 // A halt puts a foot early in its swing back where it lifted off: at the pause on the first step a

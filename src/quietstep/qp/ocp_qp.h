@@ -1,6 +1,6 @@
 #pragma once
 // Stage-structured optimal-control QP and its Riccati-recursion interior-point solver
-// (HPIPM-style primal-dual IPM with Mehrotra predictor-corrector; algorithms.md §2).
+// (HPIPM-style primal-dual IPM with Mehrotra predictor-corrector; docs/references.md [riccati]).
 //
 //   minimise   sum_{k=0}^{N-1} [ 1/2 x_k^T Q_k x_k + u_k^T S_k x_k + 1/2 u_k^T R_k u_k + q_k^T x_k + r_k^T u_k ]
 //              + 1/2 x_N^T Q_N x_N + q_N^T x_N

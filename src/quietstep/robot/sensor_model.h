@@ -5,7 +5,7 @@
 // noise, joint-velocity noise, foot-force noise, per-foot gain error and dead band.
 // Also scripted sensor faults, to test how the controller answers bad data.
 //
-// No measured Go1 noise specification is public (reference/go1.md §4); the defaults
+// No measured Go1 noise specification is public (docs/references.md [go1-gait]); the defaults
 // are datasheet-level figures for the parts the Go1 uses, justified in
 // docs/simulation-realism.md.
 #include <array>

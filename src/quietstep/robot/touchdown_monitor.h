@@ -1,6 +1,6 @@
 #pragma once
 // Touchdown events of the feet in the simulator, for the impact-noise proxy of
-// shared/reference/simulation.md §2.3 (a simulation proxy, dB(rel); never dBA).
+// docs/references.md [noise-proxy] (a simulation proxy, dB(rel); never dBA).
 //
 // A touchdown is the first physics step at which a foot geom has a contact after at least
 // `min_air_time_s` (30 ms) with none. Per event: the foot's approach speed along the contact

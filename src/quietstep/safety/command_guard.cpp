@@ -27,7 +27,7 @@ std::ostringstream message() {
 }  // namespace
 
 JointLimits sdkJointLimits() {
-  // reference/go1.md 1.4, SDK go1_const.h: hip +-1.047, thigh -0.663..2.966, calf -2.721..-0.837.
+  // docs/references.md [go1-sdk], the SDK's go1_const.h: hip +-1.047, thigh -0.663..2.966, calf -2.721..-0.837.
   const Vec3 lower(-1.047, -0.663, -2.721), upper(1.047, 2.966, -0.837);
   JointLimits limits;
   for (Leg leg : kAllLegs)

@@ -3,7 +3,7 @@
 // in simulation alike, and the gate that keeps the robot passive until its sensors make sense.
 //
 // At the end of every tick (LocomotionController::tick):
-//   - q_des is clamped to the SDK's joint limits (reference/go1.md 1.4) wherever the position
+//   - q_des is clamped to the SDK's joint limits (docs/references.md [go1-sdk]) wherever the position
 //     term is on, and tau_ff to the motors' torque limits; a non-finite field or a negative
 //     gain is a bad command and trips the safety monitor;
 //   - power protection like Unitree's Safety::PowerProtect: the measured power

@@ -1,7 +1,7 @@
 #include "quietstep/viz/video_recorder.h"
 
 // Headless GL: EGL on Mesa's surfaceless platform, rather than OSMesa. Both render on the CPU
-// with llvmpipe here and give byte-identical images (shared/reference/simulation.md §1.2), but
+// with llvmpipe here and give byte-identical images (docs/references.md [mujoco]), but
 //  - EGL comes from the GL dispatch packages MuJoCo's CMake config already needs (libegl-dev,
 //    libgl-dev via GLVND); OSMesa is one more package (libosmesa6-dev) that Mesa has since
 //    dropped upstream (removed in Mesa 25), so it has no future on newer Debian releases;

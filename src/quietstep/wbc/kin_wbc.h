@@ -1,5 +1,5 @@
 #pragma once
-// Kinematic whole-body pass (Cheetah's KinWBC, algorithms.md §5.3): the same task
+// Kinematic whole-body pass (Cheetah's KinWBC, docs/references.md [wbic]): the same task
 // priorities on positions and velocities with plain pseudo-inverses, giving joint
 // position and velocity commands for the motor drivers' PD terms.
 #include <vector>

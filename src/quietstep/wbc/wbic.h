@@ -1,5 +1,5 @@
 #pragma once
-// Whole-body impulse control (Kim et al. 2019, shared/reference/algorithms.md §5).
+// Whole-body impulse control (Kim et al. 2019, docs/references.md [wbic]).
 //
 // 1. Task-priority cascade on accelerations with dynamically consistent null-space
 //    projections: the stance-foot contact constraint first, then the tasks in order.

@@ -2,7 +2,7 @@
 // Maps quietstep's robot interface values onto the Go1 wire packets and back.
 //
 // The motor order is identical on both sides (quietstep joint index i = SDK motor i,
-// reference/go1.md §2.2) and the signs are the SDK's, so the mapping is slot for slot:
+// docs/references.md [go1-sdk]) and the signs are the SDK's, so the mapping is slot for slot:
 // no permutation, no sign flips, the PosStopF / VelStopF sentinels passed through. Slots
 // 12..19 of the packets are unused (InitCmdData's values: servo, sentinels, zero gains).
 //
@@ -17,7 +17,7 @@
 namespace quietstep::robot::go1 {
 
 // Default N per raw count. Chosen so walk-these-ways' contact threshold of 200 counts
-// (reference/go1.md §4) is our 20 N touchdown threshold; calibrate before trusting it.
+// (docs/references.md [go1-gait]) is our 20 N touchdown threshold; calibrate before trusting it.
 inline constexpr double kDefaultFootForceScale = 0.1;
 
 // Controller side: every joint in servo mode with the command's q, dq, tau, Kp, Kd.

@@ -9,7 +9,7 @@ namespace quietstep::robot::go1 {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// Wire layout (go1.md §2.4). Offsets are bytes from the start of the datagram, or from the start
+// Wire layout (docs/references.md [go1-sdk]). Offsets are bytes from the start of the datagram, or from the start
 // of one motor slot for the per-slot constants (kCmdMode.., kStMode..).
 
 // Header shared by both packets.

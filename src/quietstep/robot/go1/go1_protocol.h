@@ -1,6 +1,6 @@
 #pragma once
 // The Go1 low-level UDP protocol (unitree_legged_sdk 3.8.x), implemented from the facts in
-// shared/reference/go1.md §2: the *wire* packets (LowCmd 614 bytes, LowState 807 bytes, not
+// docs/references.md [go1-sdk]: the *wire* packets (LowCmd 614 bytes, LowState 807 bytes, not
 // the SDK's in-memory structs), their fixed-point motor fields, and the CRC over 32-bit words.
 // Bytes are written and read one by one, little-endian; no struct punning.
 //
@@ -16,7 +16,7 @@ namespace quietstep::robot::go1 {
 
 inline constexpr std::size_t kLowCmdSize = 614;
 inline constexpr std::size_t kLowStateSize = 807;
-inline constexpr int kMotorSlots = 20;  // only 0..11 are used (go1.md §2.2)
+inline constexpr int kMotorSlots = 20;  // only 0..11 are used (docs/references.md [go1-sdk])
 inline constexpr std::uint8_t kHead0 = 0xFE, kHead1 = 0xEF;
 inline constexpr std::uint8_t kLowLevelFlag = 0xFF;
 inline constexpr std::uint8_t kModeServo = 0x0A, kModeDamping = 0x00;
@@ -25,7 +25,7 @@ using LowCmdBytes = std::array<std::uint8_t, kLowCmdSize>;
 using LowStateBytes = std::array<std::uint8_t, kLowStateSize>;
 
 // Where the CRC is stored: the plain CRC-32/MPEG-2 value, or the obfuscated form
-// (XOR 0xEDCAB9DE, bytes rotated to [b1, b2, b3, b0]); go1.md §2.5.
+// (XOR 0xEDCAB9DE, bytes rotated to [b1, b2, b3, b0]); docs/references.md [go1-sdk].
 enum class CrcForm { kPlain, kObfuscated };
 
 // One motor command slot, in engineering units. On the wire tau, kp, kd are fixed point:
@@ -114,7 +114,7 @@ struct PacketStats {
 // The refusals by reason, "bad CRC 3, wrong size 1", or "none".
 std::string refusedText(const PacketStats& stats);
 
-// CRC-32/MPEG-2 over `num_words` little-endian 32-bit words of `data` (go1.md §2.5).
+// CRC-32/MPEG-2 over `num_words` little-endian 32-bit words of `data` (docs/references.md [go1-sdk]).
 std::uint32_t crc32Words(const std::uint8_t* data, std::size_t num_words);
 
 // Which CRC forms a decoder accepts.

@@ -24,7 +24,7 @@ namespace quietstep::robot::go1 {
 
 struct Go1RobotConfig {
   UdpConfig udp;                                 // local 0.0.0.0:8090, robot 192.168.123.10:8007
-  CrcForm send_crc = CrcForm::kPlain;            // the official library's form (go1.md §2.5)
+  CrcForm send_crc = CrcForm::kPlain;            // the official library's form (docs/references.md [go1-sdk])
   CrcAccept accept_crc = CrcAccept::kEither;
   double foot_force_scale = kDefaultFootForceScale;  // N per raw count
   double cycle_period = 0.002;                   // s between the robot's states

@@ -16,7 +16,7 @@ struct UdpEndpoint {
 
 struct UdpConfig {
   UdpEndpoint local{"0.0.0.0", 8090};        // port 0: any free port (tests)
-  UdpEndpoint remote{"192.168.123.10", 8007};  // the Go1 leg MCU (go1.md §2.1)
+  UdpEndpoint remote{"192.168.123.10", 8007};  // the Go1 leg MCU (docs/references.md [go1-sdk])
 };
 
 struct UdpStats {
