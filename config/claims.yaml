@@ -259,4 +259,4 @@ claims:
     op: "=="
     threshold: 1
     at_least: 1.0
-    status: open
+    status: met  # 27 of 27 (9 variants x 3 sensor seeds), report of 3655f99
