@@ -206,9 +206,40 @@ claims:
     threshold: 0
     at_least: 1.0
     status: open
+  - id: e3-nmpc-untold-3.5-radps
+    source: goal
+    claim: "Not told the floor's friction, the NMPC holds at least 3.5 rad/s on the mu 0.15 floor"
+    experiment: e3
+    where: {controller: nmpc, friction: untold}
+    check: all
+    metric: max_yaw_rate_held_1s_radps
+    op: ">="
+    threshold: 3.5
+    status: open
+  - id: e4-low-friction-nmpc-straight
+    source: goal
+    claim: "On an unannounced mu 0.3 floor the NMPC walks straight at 0.6-1.2 m/s without falling"
+    experiment: e4-low-friction
+    where: {controller: nmpc, command.yaw_rate: "0.0"}
+    check: all
+    metric: fell
+    op: "=="
+    threshold: 0
+    status: open
+  - id: e4-low-friction-nmpc-turning
+    source: goal
+    claim: "On an unannounced mu 0.3 floor the NMPC walks at 0.6-1.2 m/s turning at +-1 rad/s without falling"
+    experiment: e4-low-friction
+    where: {controller: nmpc}
+    check: count
+    metric: fell
+    op: "=="
+    threshold: 0
+    at_least: 1.0
+    status: open
   - id: e4-nmpc-slippery
     source: paper
-    claim: "The NMPC crosses an unannounced slippery plate (mu 0.1) in every trial"
+    claim: "The NMPC crosses an unannounced slippery plate (mu 0.1) in every trial (20 evaluation seeds)"
     experiment: e4
     where: {controller: nmpc, terrain.type: slippery}
     check: count

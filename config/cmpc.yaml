@@ -2,7 +2,7 @@
 # A profile names only the keys it changes; the rest keep these values.
 control_dt: 0.002                       # s, the control tick [0.001, 0.01]
 body_height: 0.3                        # m, trunk origin above the ground when walking [0.15, 0.4]
-friction_coefficient: 0.4               # of the ground, as the MPC and the WBIC assume it [0.05, 2]
+friction_coefficient: 0.4               # of the ground, as the MPC and the WBIC assume it until a foot slips [0.05, 2]
 min_stand_time: 0.5                     # s standing before walking may start [0, 10]
 gait:                                   # the walking gait
   type: trot                            # the foot sequence (trot | walk | stand)
@@ -62,6 +62,9 @@ stance_gains:                           # joint PD around the WBC's q_des, qd_de
 swing_gains:                            # swing legs
   kp: [10, 10, 10]                      # N m/rad, hip, thigh, calf [0, 500] each
   kd: [1, 1, 1]                         # N m s/rad, hip, thigh, calf [0, 50] each
+slip_stance_gains:                      # stance legs for a moment after a slip (friction_estimate.recovery_gains_time)
+  kp: [10, 10, 10]                      # N m/rad, hip, thigh, calf [0, 500] each
+  kd: [2, 2, 2]                         # N m s/rad, hip, thigh, calf [0, 50] each
 terrain:                                # perception and stairs
   perception: false                     # fuse depth frames into an elevation map: footholds, clearance, body height
   stair_guide: false                    # the guide-dog stair behaviour (needs perception)
@@ -149,6 +152,21 @@ kalman:                                 # the linear Kalman filter (estimation/l
   stance_ramp_fraction: 0.2             # trust ramps over this share at both ends of stance [0.01, 0.5]
   measured_contact_trust: 0.5           # of a loaded foot the schedule does not vouch for [0, 1]
   low_trust_noise_gain: 100             # noise x (1 + gain (1 - trust)) [0, 1e+06]
+slip:                                   # slip detection on the stance feet (estimation/slip_detector.h)
+  speed_threshold: 0.3                  # m/s, horizontal speed of a loaded stance foot [0.05, 2]
+  relative_speed_threshold: 0.4         # m/s, between two stance feet [0.05, 2]
+  force_threshold: 25                   # N of measured force: a loaded foot [1, 200]
+  min_stance_progress: 0.15             # share of the stance before a slip counts [0, 1]
+  max_stance_progress: 0.85             # share of the stance after which it no longer counts [0, 1]
+  confirm_ticks: 3                      # consecutive ticks above a threshold [1, 50]
+  ratio_window_ticks: 10                # ticks of commanded force ratios a slip reports the largest of [1, 64]
+friction_estimate:                      # friction coefficient lowered after slips (estimation/friction_estimator.h)
+  enabled: true                         # lower the friction coefficient of the MPC and the WBIC when a foot slips
+  margin: 0.8                           # estimate after a slip, as a share of the slip's force ratio [0.1, 1]
+  min_coefficient: 0.05                 # the estimate never goes below [0.02, 1]
+  hold_time: 2                          # s without a slip before the estimate recovers [0, 60]
+  recovery_rate: 0.05                   # per s, towards the profile's friction_coefficient [0, 10]
+  recovery_gains_time: 0.5              # s after a slip with the slip gains on stance legs [0, 60]
 command_limits:                         # the operator's velocity command
   max_vx: 2                             # m/s, |forward| [0, 4]
   max_vy: 0.6                           # m/s, |lateral| [0, 2]

@@ -3,7 +3,7 @@
 
   /usr/bin/python3 tools/plot_e3.py [SWEEP_DIR] [FIGURE_DIR]
 
-For each controller: the commanded and achieved yaw rate over the ramp, and the largest
+For each controller, told the floor's friction and not: the commanded and achieved yaw rate over the ramp, and the largest
 yaw rate held (1 s moving average of the achieved rate) before the robot fell or the run ended.
 Writes e3_yaw_ramp.png and prints a Markdown table.
 """
@@ -45,31 +45,36 @@ def held_rate(t, rate, window=1.0):
     return best
 
 
+FRICTION = [("told", "told mu = 0.1"), ("untold", "not told (assumes 0.4, lowers it after slips)")]
+
+
 def main():
     sweep_dir = sys.argv[1] if len(sys.argv) > 1 else "out/experiments/e3"
     figure_dir = sys.argv[2] if len(sys.argv) > 2 else "docs/figures"
     os.makedirs(figure_dir, exist_ok=True)
-    results = {r["controller"]: r for r in csv.DictReader(open(os.path.join(sweep_dir, "results.csv")))}
-    fig, ax = plt.subplots(figsize=(8, 3.8))
-    print("| controller | fell | fell at (s) | largest yaw rate held for 1 s (rad/s) |")
-    print("|---|---|---|---|")
-    for c in CONTROLLERS:
-        log = os.path.join(sweep_dir, f"controller={c}", "log.csv")
-        if not os.path.exists(log):
-            continue
-        t, cmd, rate = yaw_rates(log)
-        ax.plot(t[::5], rate[::5], color=COLORS[c], ls=STYLES[c], lw=0.8, label=f"{c} (achieved)")
-        r = results.get(c, {})
-        fell = r.get("fell") == "true"
-        print(f"| {c} | {'yes' if fell else 'no'} | {r.get('failure_time_s', '') if fell else '-'} | "
-              f"{held_rate(t, rate):.2f} |")
-        if c == CONTROLLERS[-1]:
-            ax.plot(t[::5], cmd[::5], color="k", lw=0.8, ls="--", label="commanded (after rate limit)")
-    ax.set_xlabel("time since the ramp started (s)")
-    ax.set_ylabel("yaw rate (rad/s)")
-    ax.set_title("E3: turning in place on a mu = 0.15 floor, yaw-rate ramp (simulation)", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    results = {(r["controller"], r["friction"]): r for r in csv.DictReader(open(os.path.join(sweep_dir, "results.csv")))}
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
+    print("| controller | friction | fell | fell at (s) | largest yaw rate held for 1 s (rad/s) |")
+    print("|---|---|---|---|---|")
+    for ax, (friction, title) in zip(axes, FRICTION):
+        for c in CONTROLLERS:
+            log = os.path.join(sweep_dir, f"controller={c},friction={friction}", "log.csv")
+            if not os.path.exists(log):
+                continue
+            t, cmd, rate = yaw_rates(log)
+            ax.plot(t[::5], rate[::5], color=COLORS[c], ls=STYLES[c], lw=0.8, label=f"{c} (achieved)")
+            r = results.get((c, friction), {})
+            fell = r.get("fell") == "true"
+            print(f"| {c} | {friction} | {'yes' if fell else 'no'} | {r.get('failure_time_s', '') if fell else '-'} | "
+                  f"{held_rate(t, rate):.2f} |")
+            if c == CONTROLLERS[-1]:
+                ax.plot(t[::5], cmd[::5], color="k", lw=0.8, ls="--", label="commanded (after rate limit)")
+        ax.set_xlabel("time since the ramp started (s)")
+        ax.set_title(f"friction {title}", fontsize=9)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("yaw rate (rad/s)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("E3: turning in place on a mu = 0.15 floor, yaw-rate ramp (simulation)", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(figure_dir, "e3_yaw_ramp.png"), dpi=70)
 

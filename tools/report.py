@@ -141,23 +141,46 @@ def block_e2(report):
 def block_e3(report):
     lines = []
     for r in rows(report, "e3"):
-        lines.append([r["controller"], fell(r), num(r, "max_yaw_rate_held_1s_radps", "{:.2f}"),
+        lines.append([r["controller"], r["friction"], fell(r), num(r, "max_yaw_rate_held_1s_radps", "{:.2f}"),
+                      num(r, "slips", "{:.0f}"), num(r, "min_friction_estimate", "{:.2f}"),
                       r.get("failure_reason", "") or "—"])
-    return table(["controller", "fell", "largest yaw rate held for 1 s (rad/s)", "why it fell"], lines)
+    return table(["controller", "friction", "fell", "largest yaw rate held for 1 s (rad/s)", "slips detected",
+                  "lowest friction estimate", "why it fell"], lines)
+
+
+def survivors(data, key):
+    """(runs without a fall, runs) per key(row)."""
+    counts = {}
+    for r in data:
+        ok, n = counts.get(key(r), (0, 0))
+        counts[key(r)] = (ok + (r["fell"] != "true"), n + 1)
+    return counts
 
 
 def block_e4(report):
-    data = rows(report, "e4")
     terrains = ["blocks", "boxes", "slippery"]
-    counts = {}
-    for r in data:
-        k = (r["controller"], r["terrain.type"])
-        ok, n = counts.get(k, (0, 0))
-        counts[k] = (ok + (r["fell"] != "true"), n + 1)
+    counts = survivors(rows(report, "e4"), lambda r: (r["controller"], r["terrain.type"]))
     lines = []
     for c in ["cmpc-fixed", "cmpc-fast", "nmpc"]:
-        lines.append([c] + [f"{counts.get((c, t), (0, 0))[0]} / {counts.get((c, t), (0, 0))[1]}" for t in terrains])
+        lines.append([c] + ["{} / {}".format(*counts.get((c, t), (0, 0))) for t in terrains])
     return table(["controller"] + terrains, lines)
+
+
+def block_e4_low_friction(report):
+    """Pass/fail grid: runs without a fall of all runs, per controller and speed (rows), yaw rate (columns)."""
+    data = rows(report, "e4-low-friction")
+    yaw_rates = sorted({r["command.yaw_rate"] for r in data}, key=float)
+    speeds = sorted({r["command.vx"] for r in data}, key=float)
+    counts = survivors(data, lambda r: (r["controller"], r["command.vx"], r["command.yaw_rate"]))
+    lines = []
+    for c in ["cmpc-fixed", "cmpc-fast", "nmpc"]:
+        for v in speeds:
+            cells = []
+            for w in yaw_rates:
+                ok, n = counts.get((c, v, w), (0, 0))
+                cells.append(f"{ok} / {n}" if ok == n else f"**{ok} / {n}**")
+            lines.append([c, v] + cells)
+    return table(["controller", "speed (m/s)"] + [f"yaw rate {w} rad/s" for w in yaw_rates], lines)
 
 
 def block_e5_stairs(report):
@@ -254,7 +277,7 @@ def block_bench(report):
 
 GENERATORS = {
     "claims": block_claims, "basics": block_basics, "estimation": block_estimation, "e1": block_e1,
-    "e2": block_e2, "e3": block_e3, "e4": block_e4, "e5-stairs": block_e5_stairs, "e5-course": block_e5_course,
+    "e2": block_e2, "e3": block_e3, "e4": block_e4, "e4-low-friction": block_e4_low_friction, "e5-stairs": block_e5_stairs, "e5-course": block_e5_course,
     "e5-variants": block_e5_variants, "report-runs": block_report_runs, "bench": block_bench,
 }
 

@@ -3,7 +3,7 @@
 name: e4-terrain
 base: config/scenarios/e4-terrain.yaml
 out: out/experiments/e4
-columns: [fell, failure_time_s, failure_reason, mean_forward_speed_mps, max_abs_roll_rad, max_abs_pitch_rad]
+columns: [fell, failure_time_s, failure_reason, mean_forward_speed_mps, max_abs_roll_rad, max_abs_pitch_rad, slips, min_friction_estimate]
 matrix:
   controller: [cmpc-fixed, cmpc-fast, nmpc]
   terrain.type: [blocks, boxes, slippery]

@@ -80,6 +80,8 @@ TEST(ControllerConfig, StairProfileAndItsErrors) {
   expectErrorMentions("terrain: {guide: {climb_sped: 0.2}}", "terrain.guide.climb_sped");
   expectErrorMentions("terrain: {stair_gait: {type: stand}}", "terrain.stair_gait.type");
   expectErrorMentions("swing: {step_up_delay: 0.4}", "step_up_delay");
+  expectErrorMentions("slip: {min_stance_progress: 0.9}", "slip.min_stance_progress");
+  expectErrorMentions("friction_estimate: {margin: 1.5}", "friction_estimate.margin");
   EXPECT_DOUBLE_EQ(c.terrain.guide.step_on_distance, 0.45);
   expectErrorMentions("terrain: {guide: {step_on_distance: 0.0}}", "terrain.guide.step_on_distance");
   expectErrorMentions("terrain: {guide: {align_gain: -1}}", "terrain.guide.align_gain");

@@ -4,6 +4,7 @@
 #include <mujoco/mujoco.h>
 
 #include <random>
+#include <string>
 
 #include "quietstep/common/so3.h"
 #include "quietstep/model/robot_model.h"
@@ -20,6 +21,13 @@ Vec12 nominalPose(double thigh, double calf) {
     q[jointIndex(leg, JointRole::Calf)] = calf;
   }
   return q;
+}
+
+// The state's pose into MuJoCo's qpos (free joint: position, w-x-y-z quaternion; then the joints).
+void setMujocoPose(const RobotState& s, mjData* d) {
+  for (int i = 0; i < 3; ++i) d->qpos[i] = s.position_world[i];
+  so3::quatToWxyz(s.orientation, d->qpos + 3);
+  for (int i = 0; i < kNumJoints; ++i) d->qpos[7 + i] = s.q[i];
 }
 
 RobotState randomState(std::mt19937& rng) {
@@ -172,9 +180,7 @@ TEST(RobotModel, EquationsOfMotionMatchMujocoForwardDynamics) {
   std::uniform_real_distribution<double> u(-5.0, 5.0);
   for (int trial = 0; trial < 10; ++trial) {
     const RobotState s = randomState(rng);
-    for (int i = 0; i < 3; ++i) d->qpos[i] = s.position_world[i];
-    so3::quatToWxyz(s.orientation, d->qpos + 3);
-    for (int i = 0; i < kNumJoints; ++i) d->qpos[7 + i] = s.q[i];
+    setMujocoPose(s, d);
     const Vec18 v = velocityVector(s);
     for (int i = 0; i < kNumDofs; ++i) d->qvel[i] = v[i];
     for (int i = 0; i < kNumDofs; ++i) d->qfrc_applied[i] = u(rng);
@@ -190,6 +196,39 @@ TEST(RobotModel, EquationsOfMotionMatchMujocoForwardDynamics) {
   mj_deleteData(d);
 }
 
+// A known foot force f: MuJoCo's own mj_applyFT maps it to generalized forces J^T f; the motor
+// torques that hold it with the leg at rest are tau = bias - J^T f on the leg's rows. The
+// estimate must give f back.
+TEST(RobotModel, FootForceFromTorquesRecoversAKnownFootForce) {
+  RobotModel model(test::go1Model());
+  const mjModel* m = model.mujocoModel();
+  mjData* d = mj_makeData(m);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    const RobotState s = randomState(rng);
+    model.update(s);
+    setMujocoPose(s, d);
+    mj_forward(m, d);  // the kinematics mj_applyFT's Jacobian reads
+    for (Leg leg : kAllLegs) {
+      const Vec3 f(20.0 * u(rng), 20.0 * u(rng), 60.0 + 30.0 * u(rng));
+      const int calf = mj_name2id(m, mjOBJ_BODY, (std::string(legName(leg)) + "_calf").c_str());
+      ASSERT_GE(calf, 0);
+      Vec3 point = model.footPosition(leg);
+      const Vec3 zero = Vec3::Zero();
+      mju_zero(d->qfrc_applied, m->nv);
+      mj_applyFT(m, d, f.data(), zero.data(), point.data(), calf, d->qfrc_applied);
+      Vec12 tau = Vec12::Zero();
+      for (int i = 0; i < 3; ++i) {
+        const int dof = 6 + jointIndex(leg, JointRole::Hip) + i;
+        tau[jointIndex(leg, JointRole::Hip) + i] = model.biasForces()[dof] - d->qfrc_applied[dof];
+      }
+      EXPECT_LT((model.footForceFromTorques(leg, tau) - f).norm(), 1e-6 * f.norm()) << legName(leg);
+    }
+  }
+  mj_deleteData(d);
+}
+
 TEST(RobotModel, CompositeInertiaGivesTheAngularMomentumOfTheLockedRobot) {
   // Joints locked (q̇ = 0), base spinning: MuJoCo's subtree angular momentum about the
   // COM must equal I_composite * omega_world.
@@ -201,9 +240,7 @@ TEST(RobotModel, CompositeInertiaGivesTheAngularMomentumOfTheLockedRobot) {
     RobotState s = randomState(rng);
     s.qd.setZero();
     s.velocity_world.setZero();
-    for (int i = 0; i < 3; ++i) d->qpos[i] = s.position_world[i];
-    so3::quatToWxyz(s.orientation, d->qpos + 3);
-    for (int i = 0; i < kNumJoints; ++i) d->qpos[7 + i] = s.q[i];
+    setMujocoPose(s, d);
     mju_zero(d->qvel, m->nv);
     for (int i = 0; i < 3; ++i) d->qvel[3 + i] = s.omega_body[i];
     mj_forward(m, d);

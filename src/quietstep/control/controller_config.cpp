@@ -27,7 +27,7 @@ void describe(SettingsVisitor& v, ControllerConfig& c) {
   v.field("control_dt", c.control_dt, {0.001, 0.01}, "s, the control tick");
   v.field("body_height", c.body_height, {0.15, 0.40}, "m, trunk origin above the ground when walking");
   v.field("friction_coefficient", c.friction_coefficient, {0.05, 2.0},
-          "of the ground, as the MPC and the WBIC assume it");
+          "of the ground, as the MPC and the WBIC assume it until a foot slips");
   describe(v, c.behavior);
   group(v, "gait", c.gait, "the walking gait");
   group(v, "swing", c.swing, "swing-foot trajectories (planning/swing_trajectory.h)");
@@ -39,11 +39,14 @@ void describe(SettingsVisitor& v, ControllerConfig& c) {
   group(v, "wbic", c.wbic, "whole-body impulse control (wbc/wbic.h)");
   group(v, "stance_gains", c.stance_gains, "joint PD around the WBC's q_des, qd_des, stance legs");
   group(v, "swing_gains", c.swing_gains, "swing legs");
+  group(v, "slip_stance_gains", c.slip_stance_gains, "stance legs for a moment after a slip (friction_estimate.recovery_gains_time)");
   group(v, "terrain", c.terrain, "perception and stairs");
   group(v, "stand_up", c.stand_up, "from lying to standing");
   group(v, "safety", c.safety, "the safety monitor and the command guard");
   group(v, "sensor_check", c.sensor_check, "screening of every sensor sample");
   group(v, "kalman", c.kalman, "the linear Kalman filter (estimation/linear_kalman_filter.h)");
+  group(v, "slip", c.slip, "slip detection on the stance feet (estimation/slip_detector.h)");
+  group(v, "friction_estimate", c.friction_estimate, "friction coefficient lowered after slips (estimation/friction_estimator.h)");
   group(v, "command_limits", c.command_limits, "the operator's velocity command");
 }
 
@@ -68,6 +71,8 @@ void validate(const ControllerConfig& c) {
     throw ConfigError("config: swing.step_up_delay must be shorter than swing.lift_fraction");
   if (c.terrain.stair_guide && !c.terrain.perception)
     throw ConfigError("config: terrain.stair_guide needs terrain.perception (the guide reads the map)");
+  if (c.slip.min_stance_progress >= c.slip.max_stance_progress)
+    throw ConfigError("config: slip.min_stance_progress must be below slip.max_stance_progress");
   if (c.terrain.stair_gait.type == "stand")
     throw ConfigError("config: terrain.stair_gait.type must be trot or walk (a stair gait moves)");
 }

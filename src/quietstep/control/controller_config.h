@@ -12,7 +12,9 @@
 #include "quietstep/common/settings.h"
 #include "quietstep/control/joint_gains.h"
 #include "quietstep/control/stand_up.h"
+#include "quietstep/estimation/friction_estimator.h"
 #include "quietstep/estimation/linear_kalman_filter.h"
+#include "quietstep/estimation/slip_detector.h"
 #include "quietstep/gait/gait_schedule.h"
 #include "quietstep/mpc/convex_mpc.h"
 #include "quietstep/mpc/mpc_settings.h"
@@ -53,6 +55,7 @@ struct ControllerConfig {
   double body_height = 0.30;  // m, trunk origin above the ground when walking
   // The ground's friction coefficient the controller assumes: the MPC's friction pyramid and the
   // WBIC's. One value for both (the robot's feet have one friction with the ground).
+  // An upper bound: after a slip the controller lowers it (friction_estimate, slip).
   double friction_coefficient = 0.4;
   behavior::BehaviorSettings behavior;  // at the root of a profile (min_stand_time)
   gait::GaitSettings gait;
@@ -65,11 +68,16 @@ struct ControllerConfig {
   wbc::WbicSettings wbic;
   JointGains stance_gains;
   JointGains swing_gains;
+  // Stance legs for friction_estimate.recovery_gains_time after a slip (the quiet profile's Kd 0.5
+  // lets a sliding foot drag the leg; Kd 2 held the E4 plate 9 of 10 times against 2 of 10).
+  JointGains slip_stance_gains{Vec3(10, 10, 10), Vec3(2, 2, 2)};
   TerrainSettings terrain;
   StandUpSettings stand_up;
   safety::SafetySettings safety;
   safety::SensorCheckSettings sensor_check;
   estimation::KalmanFilterSettings kalman;  // the state estimator (estimation/linear_kalman_filter.h)
+  estimation::SlipSettings slip;
+  estimation::FrictionEstimatorSettings friction_estimate;
   behavior::VelocityLimits command_limits;
 };
 void describe(SettingsVisitor& v, ControllerConfig& c);

@@ -64,6 +64,7 @@ LowCommand LocomotionController::tick(const SensorData& sensors) {
 void LocomotionController::estimate(const SensorData& sensors) {
   estimator_->update(sensors, pipeline_.contactExpectation(mode() == behavior::Mode::kWalk));
   pipeline_.setMeasuredFootForces(sensors.foot_force);
+  pipeline_.setMeasuredJointTorques(sensors.tau_est);
 }
 
 void LocomotionController::onModeEntered(double t, const RobotState& state, const MeasuredPose& pose) {

@@ -58,7 +58,9 @@ LocomotionPipeline::LocomotionPipeline(const ControllerConfig& config, std::shar
       body_(config.body_height, config.control_dt),
       footsteps_(gait::GaitSchedule::stand(), config.swing, makeFootholdPlanner(*model_, config.foothold),
                  config.contact_detection, foot_radius_),
-      wbic_(config.wbic) {
+      wbic_(config.wbic),
+      slip_detector_(config.slip),
+      friction_(config.friction_coefficient, config.friction_estimate) {
   mass_ = model_->totalMass();
   Vec3 com_offset_body;  // the COM over the horizon comes from the whole-body model instead
   model_->compositeAtPose(standJointAngles(config.stand_up), com_offset_body, inertia_body_);
@@ -206,6 +208,7 @@ LowCommand LocomotionPipeline::step(const LocomotionTick& tick, safety::SafetyMo
   info.planned_stance = footsteps_.stance();
   for (Leg leg : kAllLegs) info.ground_height[legIndex(leg)] = footsteps_.groundHeight(leg);
   info.desired_pitch = reference.pitch;
+  updateFriction(t, info);
   if (mpc_runner_->updateDue(t)) updateMpc(t, state, body, info);
   const mpc::MpcSolution* solution = mpc_runner_->usableSolution(t);
   // A plan older than its horizon says nothing about now (e.g. the MPC keeps failing).
@@ -219,6 +222,28 @@ LowCommand LocomotionPipeline::step(const LocomotionTick& tick, safety::SafetyMo
   }
   info.mpc_forces_world = solution->forceAt(t);
   return wholeBodyCommand(state, info.mpc_forces_world, *tick.last_command, safety, info);
+}
+
+// Slips lower the friction coefficient of the MPC's and the WBIC's pyramids (estimation/friction_estimator.h).
+void LocomotionPipeline::updateFriction(double t, TickInfo& info) {
+  time_ = t;
+  estimation::FootObservation feet;
+  for (Leg leg : kAllLegs) {
+    const int l = legIndex(leg);
+    const planning::LegTarget& target = footsteps_.target(leg);
+    feet.stance[l] = target.stance;
+    feet.stance_progress[l] = target.stance_progress;
+    feet.measured_force[l] = foot_force_[l];
+    feet.velocity_world[l] = model_->footVelocity(leg);
+    feet.commanded_force_world[l] = last_wbc_forces_world_.segment<3>(3 * l);
+    feet.measured_force_world[l] = model_->footForceFromTorques(leg, joint_torques_);
+  }
+  const auto onsets = slip_detector_.update(feet);
+  for (const auto& onset : onsets)
+    if (onset) friction_.reportSlip(t, onset->measured_ratio);
+  friction_.update(t);
+  info.slipping = slip_detector_.slipping();
+  info.friction_coefficient = friction_.coefficient();
 }
 
 void LocomotionPipeline::updateMpc(double t, const RobotState& state, const planning::BodyMotion& body,
@@ -237,7 +262,7 @@ void LocomotionPipeline::updateMpc(double t, const RobotState& state, const plan
   in.foot_radius = foot_radius_;
   in.params.mass = mass_;
   in.params.inertia_body = inertia_body_;
-  in.params.friction_coefficient = config_.friction_coefficient;
+  in.params.friction_coefficient = friction_.coefficient();
   in.params.max_normal_force = config_.mpc.max_normal_force;
   in.params.min_normal_force = stair_decision_.stair_gains ? config_.terrain.stair_min_normal_force : 0.0;
   mpc_runner_->submit(buildMpcProblem(in, footsteps_, body));
@@ -253,7 +278,7 @@ LowCommand LocomotionPipeline::wholeBodyCommand(const RobotState& state, const V
   const planning::BodyReference& reference = body_.reference();
   wbc::ContactSet contacts;
   contacts.stance = footsteps_.stance();
-  contacts.friction_coefficient = config_.friction_coefficient;
+  contacts.friction_coefficient = friction_.coefficient();
 
   std::vector<wbc::WbcTask> tasks;
   wbc::OrientationTarget ori;
@@ -279,6 +304,7 @@ LowCommand LocomotionPipeline::wholeBodyCommand(const RobotState& state, const V
   if (!info.wbc_ok) return last_command;  // hold for a few ticks; the monitor trips past the limit
   const wbc::KinWbcResult kin = wbc::kinematicWbc(*model_, state, contacts, tasks);
   info.wbc_forces_world = result.forces_world;
+  last_wbc_forces_world_ = result.forces_world;
   info.tau_ff = result.tau;
   const LowCommand cmd = jointCommand(result, kin, contacts.stance);
   info.wbc_time_s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -286,17 +312,19 @@ LowCommand LocomotionPipeline::wholeBodyCommand(const RobotState& state, const V
 }
 
 // tau_ff from the WBIC (within the motors' limits), q_des and qd_des from the kinematic WBC, the
-// profile's joint gains (the stair gains on the stairs).
+// profile's joint gains (the stair gains on the stairs, the slip gains on stance legs after a slip).
 LowCommand LocomotionPipeline::jointCommand(const wbc::WbicResult& result, const wbc::KinWbcResult& kin,
                                             const gait::ContactFlags& stance) const {
   LowCommand cmd;
   const Vec12& tau_max = model_->torqueLimits();
   const bool stairs = stair_decision_.stair_gains;
+  const bool slipped = friction_.recovering(time_);  // a slip a moment ago
   for (Leg leg : kAllLegs) {
     const bool in_stance = stance[legIndex(leg)];
-    const JointGains& gains = stairs
-                                  ? (in_stance ? config_.terrain.stair_stance_gains : config_.terrain.stair_swing_gains)
-                                  : (in_stance ? config_.stance_gains : config_.swing_gains);
+    const JointGains& gains = !in_stance ? (stairs ? config_.terrain.stair_swing_gains : config_.swing_gains)
+                              : stairs   ? config_.terrain.stair_stance_gains
+                              : slipped  ? config_.slip_stance_gains
+                                         : config_.stance_gains;
     for (JointRole role : kAllJointRoles) {
       const int i = jointIndex(leg, role);
       JointCommand& j = cmd.joints[i];

@@ -20,6 +20,8 @@
 #include "quietstep/control/map_terrain.h"
 #include "quietstep/control/supervisor.h"
 #include "quietstep/control/tick_info.h"
+#include "quietstep/estimation/friction_estimator.h"
+#include "quietstep/estimation/slip_detector.h"
 #include "quietstep/estimation/state_estimator.h"
 #include "quietstep/mpc/mpc_runner.h"
 #include "quietstep/planning/body_reference.h"
@@ -62,7 +64,9 @@ class LocomotionPipeline {
 
   // What the estimator expects of the contacts (out of the walk every foot is mid-stance).
   estimation::ContactExpectation contactExpectation(bool walking) const;
+  // The sample's foot forces (touchdown, slip) and joint torques (the feet's reaction forces).
   void setMeasuredFootForces(const Vec4& foot_force) { foot_force_ = foot_force; }
+  void setMeasuredJointTorques(const Vec12& tau) { joint_torques_ = tau; }
 
   // The stair behaviour (perception on), standing or walking: the ground under the feet and the
   // map's profiles ahead of the front feet; `go`: the handler said "go" since the last tick.
@@ -88,6 +92,8 @@ class LocomotionPipeline {
   // The trunk origin above the lowest foot's contact point.
   double heightAboveFeet(const RobotState& state) const;
   const mpc::MpcRunner& mpcRunner() const { return *mpc_runner_; }
+  // The friction coefficient the MPC and the WBIC use now (the profile's, lowered after slips).
+  double frictionCoefficient() const { return friction_.coefficient(); }
 
  private:
   planning::VelocityCommand limitedTarget(const planning::VelocityCommand& target) const;
@@ -100,6 +106,7 @@ class LocomotionPipeline {
   LowCommand jointCommand(const wbc::WbicResult& result, const wbc::KinWbcResult& kin,
                           const gait::ContactFlags& stance) const;
   Leg foremostFrontLeg(const MeasuredPose& pose) const;
+  void updateFriction(double t, TickInfo& info);
 
   const ControllerConfig& config_;
   std::shared_ptr<model::RobotModel> model_;
@@ -115,6 +122,11 @@ class LocomotionPipeline {
   std::unique_ptr<behavior::StairGuide> stair_guide_;
   behavior::StairDecision stair_decision_;
   Vec4 foot_force_ = Vec4::Zero();  // measured, for touchdown detection
+  Vec12 joint_torques_ = Vec12::Zero();
+  estimation::SlipDetector slip_detector_;
+  estimation::FrictionEstimator friction_;
+  Vec12 last_wbc_forces_world_ = Vec12::Zero();
+  double time_ = 0.0;  // of the tick being computed  // the previous tick's commanded reaction forces
 };
 
 }  // namespace quietstep::control

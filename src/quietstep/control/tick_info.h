@@ -33,6 +33,8 @@ struct TickInfo {
   behavior::StairPhase stair_phase = behavior::StairPhase::kWalking;
   std::array<double, kNumLegs> ground_height{};  // m, under each foot as the planner sees it
   double desired_pitch = 0.0;                    // rad, the body pitch reference (terrain)
+  std::array<bool, kNumLegs> slipping{};         // a stance foot moving over the ground (slip_detector.h)
+  double friction_coefficient = 0.0;             // the MPC's and the WBIC's, after the slips so far
 };
 
 struct ControllerStats {

@@ -39,6 +39,14 @@ void CsvLog::writeHeader() {
   // The controller's planned touchdowns (swing) and footholds (stance), in its estimated world frame.
   for (Leg leg : kAllLegs)
     for (const char* axis : {"x", "y", "z"}) out_ << ",touchdown_" << axis << "_" << legName(leg);
+  // The ground reaction forces the MPC plans and the WBIC commands, world frame (slip diagnosis:
+  // their tangential share against the friction cone).
+  for (const char* source : {"mpc", "wbc"})
+    for (Leg leg : kAllLegs)
+      for (const char* axis : {"x", "y", "z"}) out_ << "," << source << "_f" << axis << "_" << legName(leg);
+  // Slip detection and the friction coefficient the controller uses after it.
+  for (Leg leg : kAllLegs) out_ << ",slip_" << legName(leg);
+  out_ << ",friction_estimate";
   out_ << "\n";
 }
 
@@ -78,6 +86,10 @@ void CsvLog::writeEstimate(const sim::TickSample& s) {
     for (int k = 0; k < 3; ++k) out_ << "," << s.truth->foot_position_world[l][k];
   for (int l = 0; l < kNumLegs; ++l)
     for (int k = 0; k < 3; ++k) out_ << "," << s.info->foot_touchdown_world[l][k];
+  for (int i = 0; i < 3 * kNumLegs; ++i) out_ << "," << s.info->mpc_forces_world[i];
+  for (int i = 0; i < 3 * kNumLegs; ++i) out_ << "," << s.info->wbc_forces_world[i];
+  for (int l = 0; l < kNumLegs; ++l) out_ << "," << (s.info->slipping[l] ? 1 : 0);
+  out_ << "," << s.info->friction_coefficient;
   out_ << "\n";
 }
 

@@ -39,6 +39,11 @@ void RunMetrics::add(const sim::TickSample& s) {
   const bool pause = phase == behavior::StairPhase::kPauseAtStep || phase == behavior::StairPhase::kPauseAtTop;
   if (pause && phase != stair_phase_) ++stair_pauses_;
   stair_phase_ = phase;
+  for (int l = 0; l < kNumLegs; ++l) {
+    if (s.info->slipping[l] && !slipping_[l]) ++slips_;
+    slipping_[l] = s.info->slipping[l];
+  }
+  if (s.info->friction_coefficient > 0.0) min_friction_ = std::min(min_friction_, s.info->friction_coefficient);
   if (s.estimate != nullptr && s.truth_at_sample != nullptr) addEstimateError(*s.estimate, s.truth_at_sample->state);
   if (s.info->mpc_updated) {
     ++mpc_updates_;
@@ -108,6 +113,8 @@ void RunMetrics::finish(RunSummary& r) const {
   r.rms_roll_rad = roll_.rms();
   r.rms_pitch_rad = pitch_.rms();
   r.stair_pauses = stair_pauses_;
+  r.slips = slips_;
+  r.min_friction_estimate = min_friction_ < 1e9 ? min_friction_ : 0.0;
   r.final_stair_phase = std::string(behavior::toString(stair_phase_));
   r.max_abs_pitch_rad = max_pitch_;
   r.mean_forward_speed_mps = sum_vx_ / ns;

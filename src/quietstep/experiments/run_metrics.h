@@ -1,6 +1,7 @@
 #pragma once
 // Accumulates the summary metrics over the walking (or standing) phase: attitude, speed,
 // gait and the impact-noise proxy (gait_metrics.h; a simulation proxy, dB(rel)).
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -33,6 +34,9 @@ class RunMetrics {
   metrics::SignalStats roll_, pitch_;
   double max_z_ = 0;
   int stair_pauses_ = 0;
+  int slips_ = 0;
+  std::array<bool, kNumLegs> slipping_{};
+  double min_friction_ = 1e9;
   behavior::StairPhase stair_phase_ = behavior::StairPhase::kWalking;
   // Walking phase: body-frame roll and pitch rates, tilt from level, vertical acceleration.
   metrics::SignalStats roll_rate_, pitch_rate_, tilt_, vertical_accel_;

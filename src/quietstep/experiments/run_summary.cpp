@@ -73,6 +73,8 @@ std::string RunSummary::toJson() const {
     << "  \"rms_roll_rad\": " << rms_roll_rad << ",\n"
     << "  \"rms_pitch_rad\": " << rms_pitch_rad << ",\n"
     << "  \"stair_pauses\": " << stair_pauses << ",\n"
+    << "  \"slips\": " << slips << ",\n"
+    << "  \"min_friction_estimate\": " << min_friction_estimate << ",\n"
     << "  \"final_stair_phase\": " << jsonString(final_stair_phase) << ",\n"
     << "  \"course_completed\": " << (course_completed ? "true" : "false") << ",\n"
     << "  \"commit\": " << jsonString(commit) << ",\n"

@@ -68,6 +68,9 @@ struct RunSummary {
   double rms_roll_rad = 0.0;   // walking phase
   double rms_pitch_rad = 0.0;
   double stair_pauses = 0.0;      // entries into pause_at_step or pause_at_top
+  // Unknown ground (estimation/slip_detector.h, friction_estimator.h), walking phase.
+  double slips = 0.0;                        // slip onsets of stance feet the controller detected
+  double min_friction_estimate = 0.0;        // the lowest friction coefficient it used
   std::string final_stair_phase;  // behavior::StairPhase at the end
   // The stairs course (terrain type course) done as the guide-dog course asks: no fall, both pauses,
   // up to the landing and down past the foot of the ramp (courseCompleted). False on other terrain.

@@ -2,6 +2,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/LU>
+
 #include <string>
 
 #include "quietstep/common/so3.h"
@@ -120,6 +122,15 @@ void RobotModel::update(const RobotState& state) {
 
   computeFeet();
   computeComposite();
+}
+
+Vec3 RobotModel::footForceFromTorques(Leg leg, const Vec12& tau) const {
+  const int first = 6 + jointIndex(leg, JointRole::Hip);  // the leg's velocity coordinates
+  const Mat3 jacobian_leg = feet_[legIndex(leg)].jacobian.block<3, 3>(0, first);
+  const Vec3 rhs = bias_.segment<3>(first) - tau.segment<3>(jointIndex(leg, JointRole::Hip));
+  const Eigen::FullPivLU<Mat3> lu(jacobian_leg.transpose());
+  if (!lu.isInvertible()) return Vec3::Zero();
+  return lu.solve(rhs);
 }
 
 void RobotModel::computeFeet() {

@@ -57,6 +57,10 @@ class RobotModel {
   const Mat3x18& footJacobian(Leg leg) const { return feet_[legIndex(leg)].jacobian; }
   // J̇ q̇ of the foot point (its acceleration when q̈ = 0).
   const Vec3& footJdotQdot(Leg leg) const { return feet_[legIndex(leg)].jdot_qdot; }
+  // The ground reaction force on `leg`'s foot (world frame) that the joint torques `tau` hold at the
+  // state of the last update(): the leg's rows of the dynamics, J_leg^T f = bias_leg - tau_leg, with
+  // the leg's own acceleration neglected (its links are light). Zero if the leg is singular.
+  Vec3 footForceFromTorques(Leg leg, const Vec12& tau) const;
 
   const Vec3& comPosition() const { return com_world_; }
   // Composite inertia of the whole robot about its COM, world axes.

@@ -1,0 +1,72 @@
+// Closed-loop tests of the quiet profile on ground it is not told about (issue: unknown ground):
+// a uniformly slippery floor (mu 0.3; the controller assumes 0.4) and the E4 plate of mu 0.1, on the
+// estimated state with the Go1-like sensors. The slip detector and the friction estimate were tuned
+// on sensor seed 1 (mu 0.3, 0.6-1.2 m/s) and on plate seeds 1-10; these runs use other seeds
+// (sensor seeds 101-103, plate seeds 121-123, also outside E4's evaluation seeds 101-120).
+#include <gtest/gtest.h>
+
+#include "quietstep/experiments/simulation_run.h"
+#include "support/scenarios.h"
+
+namespace quietstep::sim {
+namespace {
+
+constexpr double kNominalFriction = 0.4;  // the profile's friction_coefficient (an upper bound)
+
+RunOptions slipperyFloor(double speed, double yaw_rate, unsigned seed) {
+  RunOptions o = test::profileWalk("nmpc", "config/quiet.yaml", speed, 12.0);
+  o.yaw_rate = yaw_rate;
+  o.mismatch.foot_friction = 0.3;  // the feet have contact priority: this is the floor's coefficient
+  o.seed = seed;
+  return o;
+}
+
+struct FloorCase {
+  double speed, yaw_rate;
+  unsigned seed;
+};
+
+class SlipperyFloor : public ::testing::TestWithParam<FloorCase> {};
+
+// The NMPC without slip handling fell here within seconds (0.8 m/s); the convex MPCs walked.
+TEST_P(SlipperyFloor, WalksOnAnUnannouncedMu03Floor) {
+  const FloorCase c = GetParam();
+  const experiments::RunSummary s = experiments::runSimulation(slipperyFloor(c.speed, c.yaw_rate, c.seed));
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_NEAR(s.mean_forward_speed_mps, c.speed, 0.1 * c.speed);
+  EXPECT_LT(s.max_abs_roll_rad, 0.25);
+  EXPECT_LE(s.min_friction_estimate, kNominalFriction);
+}
+
+INSTANTIATE_TEST_SUITE_P(Eval, SlipperyFloor,
+                         ::testing::Values(FloorCase{0.6, 0.0, 101}, FloorCase{1.2, 0.0, 102},
+                                           FloorCase{0.6, 1.0, 103}));
+
+class SlipperyPlate : public ::testing::TestWithParam<unsigned> {};
+
+// E4's plate (mu 0.1, 4 m long, 0.8 m ahead) at 0.6 m/s: crossed, and the controller found out how
+// slippery it was (its friction estimate went down to the plate's range).
+TEST_P(SlipperyPlate, CrossesAnUnannouncedMu01Plate) {
+  RunOptions o = test::profileWalk("nmpc", "config/quiet.yaml", 0.6, 12.0);
+  o.terrain.type = "slippery";
+  o.terrain.seed = GetParam();
+  const experiments::RunSummary s = experiments::runSimulation(o);
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_GE(s.slips, 1.0);
+  EXPECT_LT(s.min_friction_estimate, 0.15);
+  EXPECT_GT(s.final_x_m, 0.6 * 12.0 * 0.8);  // it did not stall on the plate
+}
+
+INSTANTIATE_TEST_SUITE_P(Eval, SlipperyPlate, ::testing::Values(121u, 122u, 123u));
+
+// On grippy flat ground the detector stays silent: the quiet profile keeps its friction
+// coefficient and its Kd 0.5 (a false slip would stiffen the stance legs).
+TEST(UnknownGround, NoSlipIsDetectedOnGrippyGround) {
+  const experiments::RunSummary s = experiments::runSimulation(test::quietWalk(12.0));
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_EQ(s.slips, 0.0);
+  EXPECT_DOUBLE_EQ(s.min_friction_estimate, kNominalFriction);
+}
+
+}  // namespace
+}  // namespace quietstep::sim

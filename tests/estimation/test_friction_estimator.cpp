@@ -1,0 +1,99 @@
+// FrictionEstimator on synthetic slip sequences: the drop to margin x the sliding ratio, its bounds,
+// the hold and the recovery towards the nominal coefficient, the stiff-stance window.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "quietstep/estimation/friction_estimator.h"
+
+namespace quietstep::estimation {
+namespace {
+
+FrictionEstimatorSettings settings() {
+  FrictionEstimatorSettings s;
+  s.margin = 0.8;
+  s.min_coefficient = 0.05;
+  s.hold_time = 2.0;
+  s.recovery_rate = 0.05;
+  s.recovery_gains_time = 0.5;
+  return s;
+}
+
+TEST(FrictionEstimator, StartsAtTheNominalCoefficient) {
+  FrictionEstimator est(0.4, settings());
+  est.update(0.0);
+  est.update(10.0);
+  EXPECT_DOUBLE_EQ(est.coefficient(), 0.4);
+  EXPECT_FALSE(est.recovering(10.0));
+}
+
+TEST(FrictionEstimator, ASlideDropsTheEstimateToTheMarginOfItsRatio) {
+  FrictionEstimator est(0.4, settings());
+  est.update(1.0);
+  est.reportSlip(1.0, 0.3);  // a foot sliding on a mu = 0.3 floor
+  EXPECT_NEAR(est.coefficient(), 0.24, 1e-12);
+  est.reportSlip(1.1, 0.35);  // a slide at a higher ratio never raises it
+  EXPECT_NEAR(est.coefficient(), 0.24, 1e-12);
+  est.reportSlip(1.2, 0.1);  // a plate of mu = 0.1
+  EXPECT_NEAR(est.coefficient(), 0.08, 1e-12);
+  est.reportSlip(1.3, 0.01);
+  EXPECT_DOUBLE_EQ(est.coefficient(), 0.05);  // the floor
+  est.reportSlip(1.4, 2.0);                   // never above nominal, whatever the ratio
+  EXPECT_LE(est.coefficient(), 0.4);
+  EXPECT_EQ(est.slips(), 5);
+}
+
+TEST(FrictionEstimator, HoldsThenRecoversLinearlyToNominal) {
+  FrictionEstimator est(0.4, settings());
+  const double dt = 0.002;
+  est.update(0.0);
+  est.reportSlip(0.0, 0.125);  // -> 0.1
+  double t = 0.0;
+  for (; t < 1.999; t += dt) est.update(t);
+  EXPECT_NEAR(est.coefficient(), 0.1, 1e-12);  // held for hold_time
+  for (; t < 4.0; t += dt) est.update(t);      // 2 s of recovery at 0.05 / s
+  EXPECT_NEAR(est.coefficient(), 0.2, 0.002);
+  for (; t < 20.0; t += dt) est.update(t);
+  EXPECT_DOUBLE_EQ(est.coefficient(), 0.4);  // capped at nominal
+}
+
+TEST(FrictionEstimator, ASlipDuringRecoveryRestartsTheHold) {
+  FrictionEstimator est(0.4, settings());
+  est.update(0.0);
+  est.reportSlip(0.0, 0.25);  // -> 0.2
+  for (double t = 0.0; t < 3.0; t += 0.002) est.update(t);
+  const double recovered = est.coefficient();
+  EXPECT_GT(recovered, 0.2);
+  est.reportSlip(3.0, 1.0);  // a slide that says nothing lower
+  for (double t = 3.0; t < 4.9; t += 0.002) est.update(t);
+  EXPECT_NEAR(est.coefficient(), recovered, 1e-12);
+}
+
+TEST(FrictionEstimator, StiffStanceWindowFollowsTheLastSlip) {
+  FrictionEstimator est(0.4, settings());
+  est.update(0.0);
+  est.reportSlip(5.0, 0.3);
+  EXPECT_TRUE(est.recovering(5.0));
+  EXPECT_TRUE(est.recovering(5.49));
+  EXPECT_FALSE(est.recovering(5.5));
+}
+
+TEST(FrictionEstimator, DisabledKeepsTheNominalButStillCountsSlips) {
+  FrictionEstimatorSettings s = settings();
+  s.enabled = false;
+  FrictionEstimator est(0.4, s);
+  est.reportSlip(1.0, 0.1);
+  EXPECT_DOUBLE_EQ(est.coefficient(), 0.4);
+  EXPECT_EQ(est.slips(), 1);
+  EXPECT_TRUE(est.recovering(1.2));
+}
+
+TEST(FrictionEstimator, IgnoresANonFiniteRatioAndRejectsABadNominal) {
+  FrictionEstimator est(0.4, settings());
+  est.reportSlip(1.0, std::nan(""));
+  EXPECT_DOUBLE_EQ(est.coefficient(), 0.4);
+  EXPECT_THROW(FrictionEstimator(0.0, settings()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace quietstep::estimation
