@@ -167,6 +167,10 @@ friction_estimate:                      # friction coefficient lowered after sli
   hold_time: 2                          # s without a slip before the estimate recovers [0, 60]
   recovery_rate: 0.05                   # per s, towards the profile's friction_coefficient [0, 10]
   recovery_gains_time: 0.5              # s after a slip with the slip gains on stance legs [0, 60]
+disturbance_observer:                   # external force on the trunk, planned with (estimation/disturbance_observer.h)
+  enabled: false                        # estimate the external force on the trunk and plan with it
+  bandwidth: 2                          # 1/s, how fast the estimate follows the force [0.1, 50]
+  max_force: 60                         # N, the estimate's magnitude is clamped here [0, 500]
 command_limits:                         # the operator's velocity command
   max_vx: 2                             # m/s, |forward| [0, 4]
   max_vy: 0.6                           # m/s, |lateral| [0, 2]

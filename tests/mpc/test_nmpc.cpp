@@ -123,6 +123,29 @@ TEST(Nmpc, StandingPlanSharesTheWeight) {
   for (const SrbState& x : s.predicted) EXPECT_LT((x.com_world - Vec3(0, 0, 0.3)).norm(), 2e-3);
 }
 
+// A known external force (the handler's drag, backward and up) is held by the feet: over the first
+// half of the horizon (the part that is used before the next update; the convex MPC has no terminal
+// cost and drifts at its end) their forces sum to -(m g + f_ext) on average, and the body stays within
+// 1 cm (unheld, the 26 N would move it 19 cm over the 0.5 s horizon).
+template <typename Solver>
+void expectExternalForceHeld(int iterations) {
+  Solver solver;
+  MpcProblem p = standProblem(20);
+  p.params.external_force_world = Vec3(-18.0, 5.0, 18.0);
+  solver.setProblem(p);
+  for (int i = 0; i < iterations; ++i) ASSERT_EQ(solver.iterate(), MpcStatus::kOk);
+  const MpcSolution& s = solver.solution();
+  ASSERT_TRUE(s.valid());
+  const Vec3 expected = -(kMass * Vec3(0, 0, -9.81) + p.params.external_force_world);
+  Vec3 mean = Vec3::Zero();
+  for (int k = 0; k < 10; ++k)
+    for (Leg leg : kAllLegs) mean += s.forces_world[k].segment<3>(footBlock(leg)) / 10.0;
+  EXPECT_LT((mean - expected).norm(), 0.03 * expected.norm());
+  for (int k = 0; k < 10; ++k) EXPECT_LT((s.predicted[k].com_world - Vec3(0, 0, 0.3)).norm(), 0.01) << "step " << k;
+}
+TEST(Nmpc, PlansToHoldAKnownExternalForce) { expectExternalForceHeld<Nmpc>(5); }
+TEST(ConvexMpcSparse, PlansToHoldAKnownExternalForce) { expectExternalForceHeld<ConvexMpcSparse>(1); }
+
 TEST(Nmpc, RespectsFrictionConeNormalBoundsAndSwingFeet) {
   Nmpc nmpc;
   MpcProblem p = trotProblem(24, 0.026, 1.2, 11);

@@ -12,6 +12,7 @@
 #include "quietstep/common/settings.h"
 #include "quietstep/control/joint_gains.h"
 #include "quietstep/control/stand_up.h"
+#include "quietstep/estimation/disturbance_observer.h"
 #include "quietstep/estimation/friction_estimator.h"
 #include "quietstep/estimation/linear_kalman_filter.h"
 #include "quietstep/estimation/slip_detector.h"
@@ -78,6 +79,7 @@ struct ControllerConfig {
   estimation::KalmanFilterSettings kalman;  // the state estimator (estimation/linear_kalman_filter.h)
   estimation::SlipSettings slip;
   estimation::FrictionEstimatorSettings friction_estimate;
+  estimation::DisturbanceObserverSettings disturbance_observer;
   behavior::VelocityLimits command_limits;
 };
 void describe(SettingsVisitor& v, ControllerConfig& c);

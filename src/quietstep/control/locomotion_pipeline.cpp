@@ -18,6 +18,8 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMpcStartupGrace = 0.05;  // s to wait for the first MPC plan of a mode
 constexpr double kHaltSpeed = 0.05;        // m/s: a stopping robot plants its feet below this
 constexpr double kHaltYawRate = 0.1;       // rad/s
+constexpr double kLoadedFootForce = 1.0;  // N on the foot sensor: the foot is on the ground
+constexpr double kGravity = 9.81;          // m/s^2, as the MPC's model
 
 // The nominal footholds: under the hips, outside the thighs (the model's leg geometry).
 planning::FootholdPlanner makeFootholdPlanner(const model::RobotModel& model,
@@ -60,7 +62,8 @@ LocomotionPipeline::LocomotionPipeline(const ControllerConfig& config, std::shar
                  config.contact_detection, foot_radius_),
       wbic_(config.wbic),
       slip_detector_(config.slip),
-      friction_(config.friction_coefficient, config.friction_estimate) {
+      friction_(config.friction_coefficient, config.friction_estimate),
+      disturbance_(model_->totalMass(), config.disturbance_observer) {
   mass_ = model_->totalMass();
   Vec3 com_offset_body;  // the COM over the horizon comes from the whole-body model instead
   model_->compositeAtPose(standJointAngles(config.stand_up), com_offset_body, inertia_body_);
@@ -124,6 +127,7 @@ void LocomotionPipeline::updateStairs(const MeasuredPose& pose, bool standing, b
 
 void LocomotionPipeline::enterStand(double t, const RobotState& state, const MeasuredPose& pose) {
   command_filter_.reset();
+  disturbance_.reset(state.velocity_world);
   footsteps_.setGait(gait::GaitSchedule::stand(), t, feetWorld());
   double ground = state.position_world.z() - heightAboveFeet(state);
   if (map_terrain_) {  // a pause on a step keeps the body level with the ground under the feet
@@ -208,7 +212,10 @@ LowCommand LocomotionPipeline::step(const LocomotionTick& tick, safety::SafetyMo
   info.planned_stance = footsteps_.stance();
   for (Leg leg : kAllLegs) info.ground_height[legIndex(leg)] = footsteps_.groundHeight(leg);
   info.desired_pitch = reference.pitch;
+  measureFootForces();
   updateFriction(t, info);
+  updateDisturbance(state);
+  info.external_force_world = plannedExternalForce();
   if (mpc_runner_->updateDue(t)) updateMpc(t, state, body, info);
   const mpc::MpcSolution* solution = mpc_runner_->usableSolution(t);
   // A plan older than its horizon says nothing about now (e.g. the MPC keeps failing).
@@ -224,6 +231,37 @@ LowCommand LocomotionPipeline::step(const LocomotionTick& tick, safety::SafetyMo
   return wholeBodyCommand(state, info.mpc_forces_world, *tick.last_command, safety, info);
 }
 
+// The ground reaction forces the joint torques hold, of the feet that the foot sensors find loaded.
+void LocomotionPipeline::measureFootForces() {
+  for (Leg leg : kAllLegs) {
+    const int l = legIndex(leg);
+    const bool loaded = foot_force_[l] >= kLoadedFootForce;
+    foot_forces_world_[l] = loaded ? model_->footForceFromTorques(leg, joint_torques_) : Vec3::Zero();
+  }
+}
+
+// The external force on the trunk (estimation/disturbance_observer.h), from the trunk's momentum and
+// the feet's forces.
+// While a foot slides (and for the stiff-stance window after) the forces from the joint torques and
+// the estimated velocity are both off: the estimate is held.
+void LocomotionPipeline::updateDisturbance(const RobotState& state) {
+  Vec3 feet = Vec3::Zero();
+  for (const Vec3& f : foot_forces_world_) feet += f;
+  if (friction_.recovering(time_)) {
+    disturbance_.hold(state.velocity_world, feet, Vec3(0.0, 0.0, -kGravity), config_.control_dt);
+    return;
+  }
+  disturbance_.update(config_.control_dt, state.velocity_world, feet, Vec3(0.0, 0.0, -kGravity));
+}
+
+// The external force the MPC and the WBIC plan with: the observer's, on ground that has not slipped
+// (friction estimate at its nominal value). Holding a drag takes tangential force from the feet; on
+// slippery ground that force is better left to balance (on the mu 0.3 floor, planning with the
+// estimate walked 8 of 24 tuning runs, without it 14 of 24).
+Vec3 LocomotionPipeline::plannedExternalForce() const {
+  return friction_.coefficient() >= friction_.nominal() ? disturbance_.force() : Vec3::Zero();
+}
+
 // Slips lower the friction coefficient of the MPC's and the WBIC's pyramids (estimation/friction_estimator.h).
 void LocomotionPipeline::updateFriction(double t, TickInfo& info) {
   time_ = t;
@@ -236,7 +274,7 @@ void LocomotionPipeline::updateFriction(double t, TickInfo& info) {
     feet.measured_force[l] = foot_force_[l];
     feet.velocity_world[l] = model_->footVelocity(leg);
     feet.commanded_force_world[l] = last_wbc_forces_world_.segment<3>(3 * l);
-    feet.measured_force_world[l] = model_->footForceFromTorques(leg, joint_torques_);
+    feet.measured_force_world[l] = foot_forces_world_[l];
   }
   const auto onsets = slip_detector_.update(feet);
   for (const auto& onset : onsets)
@@ -263,6 +301,7 @@ void LocomotionPipeline::updateMpc(double t, const RobotState& state, const plan
   in.params.mass = mass_;
   in.params.inertia_body = inertia_body_;
   in.params.friction_coefficient = friction_.coefficient();
+  in.params.external_force_world = plannedExternalForce();
   in.params.max_normal_force = config_.mpc.max_normal_force;
   in.params.min_normal_force = stair_decision_.stair_gains ? config_.terrain.stair_min_normal_force : 0.0;
   mpc_runner_->submit(buildMpcProblem(in, footsteps_, body));
@@ -279,6 +318,7 @@ LowCommand LocomotionPipeline::wholeBodyCommand(const RobotState& state, const V
   wbc::ContactSet contacts;
   contacts.stance = footsteps_.stance();
   contacts.friction_coefficient = friction_.coefficient();
+  contacts.external_force_world = plannedExternalForce();
 
   std::vector<wbc::WbcTask> tasks;
   wbc::OrientationTarget ori;

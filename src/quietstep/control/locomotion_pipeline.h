@@ -20,6 +20,7 @@
 #include "quietstep/control/map_terrain.h"
 #include "quietstep/control/supervisor.h"
 #include "quietstep/control/tick_info.h"
+#include "quietstep/estimation/disturbance_observer.h"
 #include "quietstep/estimation/friction_estimator.h"
 #include "quietstep/estimation/slip_detector.h"
 #include "quietstep/estimation/state_estimator.h"
@@ -106,7 +107,10 @@ class LocomotionPipeline {
   LowCommand jointCommand(const wbc::WbicResult& result, const wbc::KinWbcResult& kin,
                           const gait::ContactFlags& stance) const;
   Leg foremostFrontLeg(const MeasuredPose& pose) const;
+  void measureFootForces();
   void updateFriction(double t, TickInfo& info);
+  void updateDisturbance(const RobotState& state);
+  Vec3 plannedExternalForce() const;
 
   const ControllerConfig& config_;
   std::shared_ptr<model::RobotModel> model_;
@@ -126,7 +130,9 @@ class LocomotionPipeline {
   estimation::SlipDetector slip_detector_;
   estimation::FrictionEstimator friction_;
   Vec12 last_wbc_forces_world_ = Vec12::Zero();
-  double time_ = 0.0;  // of the tick being computed  // the previous tick's commanded reaction forces
+  double time_ = 0.0;  // of the tick being computed
+  std::array<Vec3, kNumLegs> foot_forces_world_{};  // this tick's, from the joint torques (loaded feet)
+  estimation::DisturbanceObserver disturbance_;  // the previous tick's commanded reaction forces
 };
 
 }  // namespace quietstep::control

@@ -46,7 +46,7 @@ void CsvLog::writeHeader() {
       for (const char* axis : {"x", "y", "z"}) out_ << "," << source << "_f" << axis << "_" << legName(leg);
   // Slip detection and the friction coefficient the controller uses after it.
   for (Leg leg : kAllLegs) out_ << ",slip_" << legName(leg);
-  out_ << ",friction_estimate";
+  out_ << ",friction_estimate,ext_fx,ext_fy,ext_fz";
   out_ << "\n";
 }
 
@@ -90,6 +90,7 @@ void CsvLog::writeEstimate(const sim::TickSample& s) {
   for (int i = 0; i < 3 * kNumLegs; ++i) out_ << "," << s.info->wbc_forces_world[i];
   for (int l = 0; l < kNumLegs; ++l) out_ << "," << (s.info->slipping[l] ? 1 : 0);
   out_ << "," << s.info->friction_coefficient;
+  for (int k = 0; k < 3; ++k) out_ << "," << s.info->external_force_world[k];
   out_ << "\n";
 }
 

@@ -84,7 +84,7 @@ void buildLinearModel(const MpcProblem& problem, LinearModel& model) {
   }
 
   Mat13 input_gain;
-  discretise(continuousA(yaw, problem.params.gravity_world), problem.dt, model.A_d, input_gain);
+  discretise(continuousA(yaw, problem.params.freeAcceleration()), problem.dt, model.A_d, input_gain);
   model.B_d.resize(N);
   for (int k = 0; k < N; ++k) {
     const Vec3& com_start = k == 0 ? problem.x0.com_world : problem.reference[k - 1].com_world;

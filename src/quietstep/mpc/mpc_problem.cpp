@@ -68,7 +68,7 @@ bool isSymmetricPositiveDefinite(const Mat3& M) {
 
 bool isValidParams(const SrbParams& p) {
   return std::isfinite(p.mass) && p.mass > 0.0 && isSymmetricPositiveDefinite(p.inertia_body) &&
-         p.gravity_world.allFinite() && std::isfinite(p.friction_coefficient) &&
+         p.gravity_world.allFinite() && p.external_force_world.allFinite() && std::isfinite(p.friction_coefficient) &&
          p.friction_coefficient > 0.0 && std::isfinite(p.max_normal_force) && p.max_normal_force >= 0.0 &&
          std::isfinite(p.min_normal_force) && p.min_normal_force >= 0.0 && p.min_normal_force <= p.max_normal_force;
 }

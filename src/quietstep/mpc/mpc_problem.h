@@ -23,11 +23,17 @@ struct SrbParams {
   double mass = 13.1;                     // kg (whole robot)
   Mat3 inertia_body = Mat3::Identity();   // about the COM, body axes (composite, at the nominal pose)
   Vec3 gravity_world = Vec3(0, 0, -9.81);
+  // N at the COM, constant over the horizon: a force the feet do not make (the handler's drag, from
+  // the disturbance observer, estimation/disturbance_observer.h).
+  Vec3 external_force_world = Vec3::Zero();
   double friction_coefficient = 0.4;      // mu of the pyramid |f_x|, |f_y| <= mu f_z
   double max_normal_force = 150.0;        // N, per foot in stance
   // N, per foot in stance: an unloaded stance foot is held only by the leg, and on a stair nosing
   // it slides off; imposed as |f_x|, |f_y| <= mu (f_z - f_min) (the pyramid shifted up by f_min).
   double min_normal_force = 0.0;
+
+  // The COM's acceleration with no foot force: gravity and the external force.
+  Vec3 freeAcceleration() const { return gravity_world + external_force_world / mass; }
 };
 
 struct MpcProblem {

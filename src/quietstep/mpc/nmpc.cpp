@@ -13,16 +13,17 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kRowsPerFoot = kPyramidRows;  // friction pyramid and normal-force bound per stance foot
 
-// Weight-supporting vertical forces shared by the stance feet of each step (into f, reusing its storage).
+// Forces shared by the stance feet of each step that hold the weight and the external force (into f,
+// reusing its storage).
 void referenceForces(const MpcProblem& p, std::vector<Vec12>& f) {
   f.assign(p.horizon, Vec12::Zero());
-  const double weight = -p.params.mass * p.params.gravity_world.z();
+  const Vec3 support = -p.params.mass * p.params.freeAcceleration();
   for (int k = 0; k < p.horizon; ++k) {
     int stance = 0;
     for (bool c : p.contacts[k]) stance += c ? 1 : 0;
     if (stance == 0) continue;
     for (Leg leg : kAllLegs)
-      if (p.contacts[k][legIndex(leg)]) f[k][footBlock(leg) + 2] = weight / stance;
+      if (p.contacts[k][legIndex(leg)]) f[k].segment<3>(footBlock(leg)) = support / stance;
   }
 }
 

@@ -118,7 +118,7 @@ SrbStateT<S> step(const SrbStateT<S>& x, const Vec12T<S>& forces_world, const Fo
                   const SrbParams& params, const Mat3& inertia_inverse, double dt, bool exact_exponential) {
   Vec3T<S> force_sum_world = Vec3T<S>::Zero();
   for (int i = 0; i < kNumLegs; ++i) force_sum_world += forces_world.template segment<3>(3 * i);
-  const Vec3T<S> accel_world = force_sum_world / params.mass + params.gravity_world.template cast<S>();
+  const Vec3T<S> accel_world = force_sum_world / params.mass + params.freeAcceleration().template cast<S>();
 
   const Vec3T<S> torque_body = x.rotation.transpose() * torqueAboutCom(x.com_world, forces_world, feet_world);
   const Vec3T<S> momentum_body = params.inertia_body.template cast<S>() * x.omega_body;

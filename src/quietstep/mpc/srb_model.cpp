@@ -100,7 +100,7 @@ SrbModel::Derivative SrbModel::continuous(const SrbState& x, const Vec12& forces
   const Vec3 momentum_body = params_.inertia_body * x.omega_body;
   Derivative d;
   d.p_dot = x.velocity_world;
-  d.v_dot = forceSum(forces_world) / params_.mass + params_.gravity_world;
+  d.v_dot = forceSum(forces_world) / params_.mass + params_.freeAcceleration();
   d.omega_dot = inertia_inverse_ * (torque_body - x.omega_body.cross(momentum_body));
   d.R_dot = x.rotation * so3::hat(x.omega_body);
   return d;

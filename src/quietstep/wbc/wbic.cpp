@@ -74,12 +74,15 @@ void Wbic::buildRelaxationQp(const model::RobotModel& model, const ContactSet& c
   qp_.H.diagonal().tail(3 * nc).setConstant(2.0 * params_.reaction_force_weight);
   qp_.g = VecX::Zero(n);
 
-  // Floating-base rows: A_fb (q̈ + [δ_fb; 0]) + b_fb = J_c,fb^T (f_mpc + δ_f).
+  // Floating-base rows: A_fb (q̈ + [δ_fb; 0]) + b_fb = J_c,fb^T (f_mpc + δ_f) + [f_ext; 0] (a force at
+  // the trunk origin: MuJoCo's free joint has the origin's world-frame velocity first).
   const MatX Jc_fb_T = Jc.leftCols(6).transpose();
+  Vec6 external = Vec6::Zero();
+  external.head<3>() = contacts.external_force_world;
   qp_.A_eq.resize(6, n);
   qp_.A_eq.leftCols(6) = A.topLeftCorner<6, 6>();
   qp_.A_eq.rightCols(3 * nc) = -Jc_fb_T;
-  qp_.b_eq = Jc_fb_T * f_mpc - (A.topRows<6>() * qdd + model.biasForces().head<6>());
+  qp_.b_eq = Jc_fb_T * f_mpc + external - (A.topRows<6>() * qdd + model.biasForces().head<6>());
 
   // Friction pyramid and normal-force bounds on f = f_mpc + δ_f:  W δ_f >= r - W f_mpc.
   const double mu = contacts.friction_coefficient;

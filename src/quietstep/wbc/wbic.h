@@ -46,6 +46,9 @@ struct WbicResult {
 struct ContactSet {
   std::array<bool, kNumLegs> stance{};
   double friction_coefficient = 0.4;  // mu of the pyramid on every stance foot (the controller's friction_coefficient)
+  // N, world frame, at the trunk origin: a force the feet do not make (the disturbance observer's
+  // estimate); the floating-base equations hold with it.
+  Vec3 external_force_world = Vec3::Zero();
   int count() const;
 };
 
