@@ -100,6 +100,8 @@ claims:
     metric: fell
     op: "=="
     threshold: 1
+    # Holds in the report of 163c672 (cmpc-fixed falls at 0.30 s swing) but did not at 3655f99: the
+    # change was slip handling, which the baseline shares. Kept open until it holds for a reason.
     status: open
   - id: e1-cmpc-fast-steadier-than-cmpc-fixed
     source: paper
@@ -215,7 +217,8 @@ claims:
     metric: max_yaw_rate_held_1s_radps
     op: ">="
     threshold: 3.5
-    status: open
+    status: met  # 4.91 rad/s, report of 163c672
+    smoke: {controller: nmpc, friction: untold}
   - id: e4-low-friction-nmpc-straight
     source: goal
     claim: "On an unannounced mu 0.3 floor the NMPC walks straight at 0.6-1.2 m/s without falling"
@@ -225,7 +228,8 @@ claims:
     metric: fell
     op: "=="
     threshold: 0
-    status: open
+    status: met  # 8 of 8 (0.6-1.2 m/s, seeds 101-102), report of 163c672
+    smoke: {controller: nmpc, command.vx: "1.2", command.yaw_rate: "0.0", sensors.seed: "101"}
   - id: e4-low-friction-nmpc-turning
     source: goal
     claim: "On an unannounced mu 0.3 floor the NMPC walks at 0.6-1.2 m/s turning at +-1 rad/s without falling"
@@ -247,7 +251,8 @@ claims:
     op: "=="
     threshold: 0
     at_least: 1.0
-    status: open
+    status: met  # 20 of 20 with slip handling (0 of 20 before), report of 163c672
+    smoke: {controller: nmpc, terrain.type: slippery, terrain.seed: "101"}
   # ---- E5 stairs
   - id: e5-stairs-quieter-than-default
     source: paper
@@ -290,4 +295,4 @@ claims:
     op: "=="
     threshold: 1
     at_least: 1.0
-    status: met  # 27 of 27 (9 variants x 3 sensor seeds), report of 3655f99
+    status: met  # 27 of 27 (9 variants x 3 sensor seeds), reports of 3655f99 and 163c672
