@@ -159,7 +159,6 @@ slip:                                   # slip detection on the stance feet (est
   min_stance_progress: 0.15             # share of the stance before a slip counts [0, 1]
   max_stance_progress: 0.85             # share of the stance after which it no longer counts [0, 1]
   confirm_ticks: 3                      # consecutive ticks above a threshold [1, 50]
-  ratio_window_ticks: 10                # ticks of commanded force ratios a slip reports the largest of [1, 64]
 friction_estimate:                      # friction coefficient lowered after slips (estimation/friction_estimator.h)
   enabled: true                         # lower the friction coefficient of the MPC and the WBIC when a foot slips
   margin: 0.8                           # estimate after a slip, as a share of the slip's force ratio [0.1, 1]

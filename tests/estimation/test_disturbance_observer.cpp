@@ -88,7 +88,7 @@ TEST(DisturbanceObserver, HoldKeepsTheEstimateAndResumesWithoutAJump) {
   const Vec3 before = obs.force();
   for (; t < 4.3; t += kDt) {  // a foot slides: velocity jumps, the feet's forces are wrong
     body.velocity += Vec3(0.01, 0.0, 0.0);
-    obs.hold(body.velocity, Vec3::Zero(), kGravity, kDt);
+    obs.hold(body.velocity);
   }
   EXPECT_EQ(obs.force(), before);
   body.step(t, drag);

@@ -16,7 +16,6 @@ FootObservation trotStance() {
     feet.stance[leg] = true;
     feet.stance_progress[leg] = 0.5;
     feet.measured_force[leg] = 60.0;
-    feet.commanded_force_world[leg] = Vec3(6.0, 0.0, 60.0);
     feet.measured_force_world[leg] = Vec3(6.0, 0.0, 60.0);
   }
   return feet;
@@ -47,7 +46,6 @@ TEST(SlipDetector, ASlidingFootReportsOnceAfterTheConfirmTicksWithItsMeasuredRat
   detector.update(feet);
   feet.velocity_world[kFR] = Vec3(0.6, 0.2, 0.0);
   feet.measured_force_world[kFR] = Vec3(12.0, 0.0, 60.0);  // on a mu = 0.2 cone while sliding
-  feet.commanded_force_world[kFR] = Vec3(21.0, 0.0, 60.0);
   int onsets = 0;
   for (int tick = 1; tick <= 20; ++tick) {
     const auto result = detector.update(feet);
@@ -56,7 +54,6 @@ TEST(SlipDetector, ASlidingFootReportsOnceAfterTheConfirmTicksWithItsMeasuredRat
       EXPECT_EQ(tick, settings.confirm_ticks);
       EXPECT_EQ(result[kFR]->leg, Leg::FR);
       EXPECT_NEAR(result[kFR]->measured_ratio, 0.2, 1e-12);
-      EXPECT_NEAR(result[kFR]->commanded_ratio, 0.35, 1e-12);
     }
     EXPECT_FALSE(result[kRL].has_value());
   }
@@ -124,12 +121,6 @@ TEST(SlipDetector, ALiftedFootStopsSlipping) {
   detector.update(feet);
   EXPECT_FALSE(detector.slipping()[kFR]);
   (void)kRR;
-}
-
-TEST(SlipDetector, RejectsAWindowLongerThanItsBuffer) {
-  SlipSettings settings;
-  settings.ratio_window_ticks = 65;
-  EXPECT_THROW(SlipDetector{settings}, std::invalid_argument);
 }
 
 }  // namespace

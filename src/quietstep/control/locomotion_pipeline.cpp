@@ -18,8 +18,7 @@ using Clock = std::chrono::steady_clock;
 constexpr double kMpcStartupGrace = 0.05;  // s to wait for the first MPC plan of a mode
 constexpr double kHaltSpeed = 0.05;        // m/s: a stopping robot plants its feet below this
 constexpr double kHaltYawRate = 0.1;       // rad/s
-constexpr double kLoadedFootForce = 1.0;  // N on the foot sensor: the foot is on the ground
-constexpr double kGravity = 9.81;          // m/s^2, as the MPC's model
+constexpr double kLoadedFootForce = 1.0;   // N on the foot sensor: the foot is on the ground
 
 // The nominal footholds: under the hips, outside the thighs (the model's leg geometry).
 planning::FootholdPlanner makeFootholdPlanner(const model::RobotModel& model,
@@ -214,7 +213,7 @@ LowCommand LocomotionPipeline::step(const LocomotionTick& tick, safety::SafetyMo
   info.desired_pitch = reference.pitch;
   measureFootForces();
   updateFriction(t, info);
-  updateDisturbance(state);
+  updateDisturbance(state.velocity_world);
   info.external_force_world = plannedExternalForce();
   if (mpc_runner_->updateDue(t)) updateMpc(t, state, body, info);
   const mpc::MpcSolution* solution = mpc_runner_->usableSolution(t);
@@ -241,17 +240,16 @@ void LocomotionPipeline::measureFootForces() {
 }
 
 // The external force on the trunk (estimation/disturbance_observer.h), from the trunk's momentum and
-// the feet's forces.
-// While a foot slides (and for the stiff-stance window after) the forces from the joint torques and
-// the estimated velocity are both off: the estimate is held.
-void LocomotionPipeline::updateDisturbance(const RobotState& state) {
-  Vec3 feet = Vec3::Zero();
-  for (const Vec3& f : foot_forces_world_) feet += f;
-  if (friction_.recovering(time_)) {
-    disturbance_.hold(state.velocity_world, feet, Vec3(0.0, 0.0, -kGravity), config_.control_dt);
+// the feet's forces. While a foot slides (and for the stiff-stance window after) the forces from the
+// joint torques and the estimated velocity are both off: the estimate is held.
+void LocomotionPipeline::updateDisturbance(const Vec3& velocity_world) {
+  if (slip_recovery_) {
+    disturbance_.hold(velocity_world);
     return;
   }
-  disturbance_.update(config_.control_dt, state.velocity_world, feet, Vec3(0.0, 0.0, -kGravity));
+  Vec3 feet = Vec3::Zero();
+  for (const Vec3& f : foot_forces_world_) feet += f;
+  disturbance_.update(config_.control_dt, velocity_world, feet, mpc::SrbParams{}.gravity_world);  // the MPC's gravity
 }
 
 // The external force the MPC and the WBIC plan with: the observer's, on ground that has not slipped
@@ -264,7 +262,6 @@ Vec3 LocomotionPipeline::plannedExternalForce() const {
 
 // Slips lower the friction coefficient of the MPC's and the WBIC's pyramids (estimation/friction_estimator.h).
 void LocomotionPipeline::updateFriction(double t, TickInfo& info) {
-  time_ = t;
   estimation::FootObservation feet;
   for (Leg leg : kAllLegs) {
     const int l = legIndex(leg);
@@ -273,13 +270,13 @@ void LocomotionPipeline::updateFriction(double t, TickInfo& info) {
     feet.stance_progress[l] = target.stance_progress;
     feet.measured_force[l] = foot_force_[l];
     feet.velocity_world[l] = model_->footVelocity(leg);
-    feet.commanded_force_world[l] = last_wbc_forces_world_.segment<3>(3 * l);
     feet.measured_force_world[l] = foot_forces_world_[l];
   }
   const auto onsets = slip_detector_.update(feet);
   for (const auto& onset : onsets)
     if (onset) friction_.reportSlip(t, onset->measured_ratio);
   friction_.update(t);
+  slip_recovery_ = friction_.recovering(t);
   info.slipping = slip_detector_.slipping();
   info.friction_coefficient = friction_.coefficient();
 }
@@ -344,7 +341,6 @@ LowCommand LocomotionPipeline::wholeBodyCommand(const RobotState& state, const V
   if (!info.wbc_ok) return last_command;  // hold for a few ticks; the monitor trips past the limit
   const wbc::KinWbcResult kin = wbc::kinematicWbc(*model_, state, contacts, tasks);
   info.wbc_forces_world = result.forces_world;
-  last_wbc_forces_world_ = result.forces_world;
   info.tau_ff = result.tau;
   const LowCommand cmd = jointCommand(result, kin, contacts.stance);
   info.wbc_time_s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -358,13 +354,12 @@ LowCommand LocomotionPipeline::jointCommand(const wbc::WbicResult& result, const
   LowCommand cmd;
   const Vec12& tau_max = model_->torqueLimits();
   const bool stairs = stair_decision_.stair_gains;
-  const bool slipped = friction_.recovering(time_);  // a slip a moment ago
   for (Leg leg : kAllLegs) {
     const bool in_stance = stance[legIndex(leg)];
-    const JointGains& gains = !in_stance ? (stairs ? config_.terrain.stair_swing_gains : config_.swing_gains)
-                              : stairs   ? config_.terrain.stair_stance_gains
-                              : slipped  ? config_.slip_stance_gains
-                                         : config_.stance_gains;
+    const JointGains& gains = !in_stance       ? (stairs ? config_.terrain.stair_swing_gains : config_.swing_gains)
+                              : stairs         ? config_.terrain.stair_stance_gains
+                              : slip_recovery_ ? config_.slip_stance_gains
+                                               : config_.stance_gains;
     for (JointRole role : kAllJointRoles) {
       const int i = jointIndex(leg, role);
       JointCommand& j = cmd.joints[i];

@@ -93,8 +93,6 @@ class LocomotionPipeline {
   // The trunk origin above the lowest foot's contact point.
   double heightAboveFeet(const RobotState& state) const;
   const mpc::MpcRunner& mpcRunner() const { return *mpc_runner_; }
-  // The friction coefficient the MPC and the WBIC use now (the profile's, lowered after slips).
-  double frictionCoefficient() const { return friction_.coefficient(); }
 
  private:
   planning::VelocityCommand limitedTarget(const planning::VelocityCommand& target) const;
@@ -109,7 +107,7 @@ class LocomotionPipeline {
   Leg foremostFrontLeg(const MeasuredPose& pose) const;
   void measureFootForces();
   void updateFriction(double t, TickInfo& info);
-  void updateDisturbance(const RobotState& state);
+  void updateDisturbance(const Vec3& velocity_world);
   Vec3 plannedExternalForce() const;
 
   const ControllerConfig& config_;
@@ -125,14 +123,13 @@ class LocomotionPipeline {
   std::unique_ptr<MapTerrain> map_terrain_;  // when perception is on
   std::unique_ptr<behavior::StairGuide> stair_guide_;
   behavior::StairDecision stair_decision_;
-  Vec4 foot_force_ = Vec4::Zero();  // measured, for touchdown detection
-  Vec12 joint_torques_ = Vec12::Zero();
+  Vec4 foot_force_ = Vec4::Zero();                  // measured, for touchdown detection
+  Vec12 joint_torques_ = Vec12::Zero();             // measured, for the feet's reaction forces
+  std::array<Vec3, kNumLegs> foot_forces_world_{};  // this tick's, from the joint torques (loaded feet)
   estimation::SlipDetector slip_detector_;
   estimation::FrictionEstimator friction_;
-  Vec12 last_wbc_forces_world_ = Vec12::Zero();
-  double time_ = 0.0;  // of the tick being computed
-  std::array<Vec3, kNumLegs> foot_forces_world_{};  // this tick's, from the joint torques (loaded feet)
-  estimation::DisturbanceObserver disturbance_;  // the previous tick's commanded reaction forces
+  bool slip_recovery_ = false;  // this tick: a slip a moment ago (stiff stance, the observer held)
+  estimation::DisturbanceObserver disturbance_;
 };
 
 }  // namespace quietstep::control

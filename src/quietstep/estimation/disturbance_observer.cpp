@@ -32,12 +32,8 @@ void DisturbanceObserver::update(double dt, const Vec3& velocity_world, const Ve
   if (norm > settings_.max_force) force_ *= settings_.max_force / norm;
 }
 
-void DisturbanceObserver::hold(const Vec3& velocity_world, const Vec3& foot_force_sum_world, const Vec3& gravity_world,
-                               double dt) {
+void DisturbanceObserver::hold(const Vec3& velocity_world) {
   if (!started_) reset(velocity_world);
-  (void)foot_force_sum_world;
-  (void)gravity_world;
-  (void)dt;
   // Re-anchor the residual so that r = K (m v - m v0 - integral) equals the held estimate.
   if (velocity_world.allFinite() && settings_.bandwidth > 0.0)
     integral_ = mass_ * velocity_world - initial_momentum_ - force_ / settings_.bandwidth;

@@ -32,7 +32,7 @@ class DisturbanceObserver {
   void update(double dt, const Vec3& velocity_world, const Vec3& foot_force_sum_world, const Vec3& gravity_world);
   // One step in which the measurements are not trusted (a foot slides): the estimate stays, the
   // momentum balance absorbs the step so the estimate does not jump when updates resume.
-  void hold(const Vec3& velocity_world, const Vec3& foot_force_sum_world, const Vec3& gravity_world, double dt);
+  void hold(const Vec3& velocity_world);
   // N, world frame (zero when disabled or not yet reset).
   Vec3 force() const { return settings_.enabled ? force_ : Vec3::Zero(); }
 

@@ -22,13 +22,6 @@ FrictionEstimator::FrictionEstimator(double nominal_coefficient, FrictionEstimat
     throw std::invalid_argument("friction estimator: the nominal coefficient must be > 0");
 }
 
-void FrictionEstimator::reset() {
-  coefficient_ = nominal_;
-  last_slip_time_ = -1e9;
-  updated_once_ = false;
-  slips_ = 0;
-}
-
 void FrictionEstimator::reportSlip(double t, double force_ratio) {
   ++slips_;
   last_slip_time_ = t;

@@ -34,7 +34,6 @@ class FrictionEstimator {
   bool recovering(double t) const { return t - last_slip_time_ < settings_.recovery_gains_time; }
   double nominal() const { return nominal_; }
   int slips() const { return slips_; }
-  void reset();
 
  private:
   FrictionEstimatorSettings settings_;

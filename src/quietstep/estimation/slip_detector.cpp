@@ -1,8 +1,5 @@
 #include "quietstep/estimation/slip_detector.h"
 
-#include <algorithm>
-#include <stdexcept>
-
 namespace quietstep::estimation {
 
 void describe(SettingsVisitor& v, SlipSettings& s) {
@@ -13,8 +10,6 @@ void describe(SettingsVisitor& v, SlipSettings& s) {
   v.field("max_stance_progress", s.max_stance_progress, {0.0, 1.0},
           "share of the stance after which it no longer counts");
   v.field("confirm_ticks", s.confirm_ticks, {1, 50}, "consecutive ticks above a threshold");
-  v.field("ratio_window_ticks", s.ratio_window_ticks, {1, 64},
-          "ticks of commanded force ratios a slip reports the largest of");
 }
 
 double tangentialRatio(const Vec3& force_world) {
@@ -22,17 +17,7 @@ double tangentialRatio(const Vec3& force_world) {
   return force_world.head<2>().norm() / force_world.z();
 }
 
-SlipDetector::SlipDetector(SlipSettings settings) : settings_(settings) {
-  if (settings_.ratio_window_ticks < 1 || settings_.ratio_window_ticks > kMaxWindow)
-    throw std::invalid_argument("slip.ratio_window_ticks must be in [1, 64]");
-}
-
-void SlipDetector::reset() {
-  fast_ticks_ = {};
-  measured_ratio_sum_ = {};
-  slipping_ = {};
-  for (auto& ring : ratios_) ring.fill(0.0);
-}
+SlipDetector::SlipDetector(SlipSettings settings) : settings_(settings) {}
 
 bool SlipDetector::loaded(const FootObservation& feet, int leg) const {
   const double progress = feet.stance_progress[leg];
@@ -53,18 +38,9 @@ bool SlipDetector::movingFast(const FootObservation& feet, int leg) const {
   return false;
 }
 
-double SlipDetector::recentMaxRatio(int leg) const {
-  double ratio = 0.0;
-  for (int k = 0; k < settings_.ratio_window_ticks; ++k)
-    ratio = std::max(ratio, ratios_[leg][(ring_head_ - k + kMaxWindow) % kMaxWindow]);
-  return ratio;
-}
-
 std::array<std::optional<SlipOnset>, kNumLegs> SlipDetector::update(const FootObservation& feet) {
-  ring_head_ = (ring_head_ + 1) % kMaxWindow;
   std::array<std::optional<SlipOnset>, kNumLegs> onsets;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    ratios_[leg][ring_head_] = feet.stance[leg] ? tangentialRatio(feet.commanded_force_world[leg]) : 0.0;
     if (!feet.stance[leg]) {
       fast_ticks_[leg] = 0;
       slipping_[leg] = false;
@@ -75,7 +51,7 @@ std::array<std::optional<SlipOnset>, kNumLegs> SlipDetector::update(const FootOb
     measured_ratio_sum_[leg] = fast ? measured_ratio_sum_[leg] + tangentialRatio(feet.measured_force_world[leg]) : 0.0;
     if (fast_ticks_[leg] >= settings_.confirm_ticks && !slipping_[leg]) {
       slipping_[leg] = true;
-      onsets[leg] = SlipOnset{legFromIndex(leg), measured_ratio_sum_[leg] / fast_ticks_[leg], recentMaxRatio(leg)};
+      onsets[leg] = SlipOnset{legFromIndex(leg), measured_ratio_sum_[leg] / fast_ticks_[leg]};
     }
     if (fast_ticks_[leg] == 0) slipping_[leg] = false;
   }

@@ -11,8 +11,7 @@
 // Each slip onset reports the ratio of tangential to normal force of the sliding foot, measured from
 // the joint torques (model/robot_model.h footForceFromTorques) over the ticks that confirmed the
 // slip: a sliding contact sits on its friction cone, so this ratio is the ground's coefficient
-// (friction_estimator.h). It also reports the largest ratio the controller commanded on that foot
-// over the last `ratio_window_ticks` ticks (what the ground could not hold).
+// (friction_estimator.h).
 #include <array>
 #include <optional>
 
@@ -28,25 +27,22 @@ struct SlipSettings {
   double force_threshold = 25.0;          // N of measured foot force: only a loaded foot can slip
   double min_stance_progress = 0.15;      // touchdown and lift-off transients are not slips
   double max_stance_progress = 0.85;
-  int confirm_ticks = 3;        // consecutive ticks above a threshold
-  int ratio_window_ticks = 10;  // commanded force ratios kept for a slip's report
+  int confirm_ticks = 3;  // consecutive ticks above a threshold
 };
 void describe(SettingsVisitor& v, SlipSettings& s);
 
 // One tick's view of the feet.
 struct FootObservation {
-  std::array<bool, kNumLegs> stance{};                 // planned stance
-  std::array<double, kNumLegs> stance_progress{};      // 0..1 through the stance
-  std::array<double, kNumLegs> measured_force{};       // N, the foot sensor or the torque estimate
-  std::array<Vec3, kNumLegs> velocity_world{};         // m/s, foot centre at the estimated state
-  std::array<Vec3, kNumLegs> commanded_force_world{};  // N, the last commanded ground reaction force
-  std::array<Vec3, kNumLegs> measured_force_world{};   // N, the ground reaction force from the joint torques
+  std::array<bool, kNumLegs> stance{};                // planned stance
+  std::array<double, kNumLegs> stance_progress{};     // 0..1 through the stance
+  std::array<double, kNumLegs> measured_force{};      // N, the foot sensor
+  std::array<Vec3, kNumLegs> velocity_world{};        // m/s, foot centre at the estimated state
+  std::array<Vec3, kNumLegs> measured_force_world{};  // N, the ground reaction force from the joint torques
 };
 
 struct SlipOnset {
   Leg leg = Leg::FR;
-  double measured_ratio = 0.0;   // |f_tangential| / f_normal while sliding (the mean over the confirming ticks)
-  double commanded_ratio = 0.0;  // the largest the controller commanded just before
+  double measured_ratio = 0.0;  // |f_tangential| / f_normal while sliding (the mean over the confirming ticks)
 };
 
 // |f_xy| / f_z of a ground reaction force on flat ground (0 for f_z <= 0).
@@ -58,20 +54,15 @@ class SlipDetector {
   // Returns the onsets of this tick (a foot reports once per slip, until it stops slipping or lifts).
   std::array<std::optional<SlipOnset>, kNumLegs> update(const FootObservation& feet);
   const std::array<bool, kNumLegs>& slipping() const { return slipping_; }
-  void reset();
 
  private:
   bool loaded(const FootObservation& feet, int leg) const;
   bool movingFast(const FootObservation& feet, int leg) const;
-  double recentMaxRatio(int leg) const;
 
   SlipSettings settings_;
   std::array<int, kNumLegs> fast_ticks_{};
   std::array<double, kNumLegs> measured_ratio_sum_{};  // over the current run of fast ticks
   std::array<bool, kNumLegs> slipping_{};
-  static constexpr int kMaxWindow = 64;
-  std::array<std::array<double, kMaxWindow>, kNumLegs> ratios_{};  // ring buffers
-  int ring_head_ = 0;
 };
 
 }  // namespace quietstep::estimation
