@@ -46,6 +46,25 @@ TEST(Claims, AllTakesTheWorstRunAndBooleansAsNumbers) {
   EXPECT_TRUE(evaluateClaim(c, runs).holds);
 }
 
+// For ==, the worst value is the one furthest from the threshold, wherever it comes in the runs.
+TEST(Claims, AllEqualityReportsTheRunThatMissesIt) {
+  const std::vector<ClaimRun> runs = {run({{"s", "1"}}, "{side_touchdowns: 0}"),
+                                      run({{"s", "2"}}, "{side_touchdowns: 2}"),
+                                      run({{"s", "3"}}, "{side_touchdowns: 0}")};
+  const ClaimResult r = evaluateClaim(claim("all", "side_touchdowns", "==", 0), runs);
+  EXPECT_FALSE(r.holds);
+  EXPECT_DOUBLE_EQ(r.measured, 2.0);
+  EXPECT_EQ(r.measured_text, "worst 2");
+}
+
+TEST(Claims, LabelsMatchNeedsEveryWantedAxis) {
+  const Labels run = {{"controller", "nmpc"}, {"seed", "101"}};
+  EXPECT_TRUE(labelsMatch(run, {}));
+  EXPECT_TRUE(labelsMatch(run, {{"seed", "101"}}));
+  EXPECT_FALSE(labelsMatch(run, {{"seed", "102"}}));
+  EXPECT_FALSE(labelsMatch(run, {{"terrain", "boxes"}}));
+}
+
 TEST(Claims, CountIsTheShareOfRunsThatSatisfyIt) {
   std::vector<ClaimRun> runs;
   for (int i = 0; i < 20; ++i) runs.push_back(run({{"seed", std::to_string(i)}}, i == 7 ? "{ok: false}" : "{ok: true}"));

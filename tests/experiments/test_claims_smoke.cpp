@@ -17,13 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// True when every axis of `wanted` has its label in `labels`.
-bool matches(const Labels& labels, const Labels& wanted) {
-  for (const auto& [axis, label] : wanted)
-    if (!labels.count(axis) || labels.at(axis) != label) return false;
-  return true;
-}
-
 Labels labelsOf(const SweepRun& run) { return {run.labels.begin(), run.labels.end()}; }
 
 std::vector<Claim> smokeClaims(const std::string& experiment) {
@@ -55,7 +48,7 @@ TEST_P(ClaimsSmoke, MetClaimsHoldOnTheirSmokeRuns) {
   std::vector<SweepRun> runs;
   for (const SweepRun& run : experiment->sweep.runs) {
     bool wanted = false;
-    for (const Claim& c : claims) wanted = wanted || matches(labelsOf(run), c.smoke);
+    for (const Claim& c : claims) wanted = wanted || labelsMatch(labelsOf(run), c.smoke);
     if (wanted) runs.push_back(run);
   }
   ASSERT_FALSE(runs.empty());
@@ -69,7 +62,7 @@ TEST_P(ClaimsSmoke, MetClaimsHoldOnTheirSmokeRuns) {
   for (const Claim& c : claims) {
     std::vector<ClaimRun> selected;
     for (const ClaimRun& r : finished)
-      if (matches(r.labels, c.smoke)) selected.push_back(r);
+      if (labelsMatch(r.labels, c.smoke)) selected.push_back(r);
     const ClaimResult r = evaluateClaim(c, selected);
     EXPECT_TRUE(r.problem.empty()) << c.id << ": " << r.problem;
     EXPECT_TRUE(r.holds) << c.id << ": " << c.text << "; " << r.threshold_text << ", measured " << r.measured_text;

@@ -55,14 +55,6 @@ Claim readClaim(const YAML::Node& node, const std::string& where) {
   return c;
 }
 
-bool matches(const Labels& run, const Labels& wanted) {
-  for (const auto& [axis, label] : wanted) {
-    const auto it = run.find(axis);
-    if (it == run.end() || it->second != label) return false;
-  }
-  return true;
-}
-
 // The metric of a finished run, or NaN when it has none.
 double metricOf(const ClaimRun& run, const std::string& metric) {
   if (!run.summary.IsMap() || !run.summary[metric]) return std::nan("");
@@ -85,10 +77,11 @@ bool compare(double value, const std::string& op, double threshold) {
   return value == threshold;
 }
 
-// Of two values, the one further from satisfying `op`.
-double worse(double x, double y, const std::string& op) {
-  return (op == "<" || op == "<=") ? std::max(x, y) : (op == ">" || op == ">=") ? std::min(x, y)
-                                                                                : (x != y ? x : y);
+// Of two values, the one further from satisfying `op threshold` (for ==, the one further from the threshold).
+double worse(double x, double y, const std::string& op, double threshold) {
+  if (op == "<" || op == "<=") return std::max(x, y);
+  if (op == ">" || op == ">=") return std::min(x, y);
+  return std::abs(y - threshold) > std::abs(x - threshold) ? y : x;
 }
 
 std::string number(double v) { return std::isfinite(v) ? strprintf("%.4g", v) : (v < 0 ? "-inf" : "n/a"); }
@@ -105,7 +98,7 @@ void evaluateAll(const Claim& c, const std::vector<const ClaimRun*>& runs, Claim
   for (const ClaimRun* run : runs) {
     const double v = metricOf(*run, c.metric);
     r.holds = r.holds && compare(v, c.op, c.threshold);
-    r.measured = first ? v : worse(r.measured, v, c.op);
+    r.measured = first ? v : worse(r.measured, v, c.op, c.threshold);
     first = false;
   }
   r.measured_text = (runs.size() > 1 ? "worst " : "") + number(r.measured);
@@ -125,8 +118,8 @@ void evaluatePairs(const Claim& c, const std::vector<const ClaimRun*>& runs, Cla
     Labels key;
     for (const std::string& axis : c.group_by) key[axis] = run->labels.count(axis) ? run->labels.at(axis) : "";
     auto& g = groups[labelText(key)];
-    if (matches(run->labels, c.a)) g.first = run;
-    if (matches(run->labels, c.b)) g.second = run;
+    if (labelsMatch(run->labels, c.a)) g.first = run;
+    if (labelsMatch(run->labels, c.b)) g.second = run;
   }
   bool first = true;
   r.holds = !groups.empty();
@@ -140,7 +133,7 @@ void evaluatePairs(const Claim& c, const std::vector<const ClaimRun*>& runs, Cla
     const double va = metricOf(*pair.first, c.metric), vb = metricOf(*pair.second, c.metric);
     const double v = c.check == "ratio" ? va / vb : va - vb;
     r.holds = r.holds && compare(v, c.op, c.threshold);
-    const double w = first ? v : worse(r.measured, v, c.op);
+    const double w = first ? v : worse(r.measured, v, c.op, c.threshold);
     if (first || w != r.measured) worst_group = key;
     r.measured = w;
     first = false;
@@ -150,6 +143,14 @@ void evaluatePairs(const Claim& c, const std::vector<const ClaimRun*>& runs, Cla
 }
 
 }  // namespace
+
+bool labelsMatch(const Labels& run, const Labels& wanted) {
+  for (const auto& [axis, label] : wanted) {
+    const auto it = run.find(axis);
+    if (it == run.end() || it->second != label) return false;
+  }
+  return true;
+}
 
 std::vector<Claim> loadClaims(const std::string& path) {
   const YAML::Node root = loadYamlFile(path);
@@ -179,7 +180,7 @@ ClaimResult evaluateClaim(const Claim& c, const std::vector<ClaimRun>& runs) {
                        c.op + " " + number(c.threshold);
   std::vector<const ClaimRun*> selected;
   for (const ClaimRun& run : runs)
-    if (matches(run.labels, c.where)) selected.push_back(&run);
+    if (labelsMatch(run.labels, c.where)) selected.push_back(&run);
   r.runs = static_cast<int>(selected.size());
   for (const ClaimRun* run : selected)
     if (!run->summary.IsMap()) r.problem = "run " + labelText(run->labels) + " has no result";

@@ -30,6 +30,8 @@
 namespace quietstep::experiments {
 
 using Labels = std::map<std::string, std::string>;  // axis -> value label
+// True when `run` has every axis of `wanted` with its label (an empty `wanted` matches every run).
+bool labelsMatch(const Labels& run, const Labels& wanted);
 
 struct Claim {
   std::string id, source, text, experiment, check, metric;
