@@ -115,6 +115,43 @@ claims:
     op: "<"
     threshold: 1.0
     status: open
+  # ---- E1 pushes: 1.2 m/s, 25 N drag, a sideways push of 100-800 N x 0.01 s at 12 phases of the trot
+  - id: e1-push-nmpc-100-400
+    source: goal
+    claim: "At 1.2 m/s with the drag the NMPC survives sideways pushes of 100-400 N x 0.01 s landing at any of 12 phases of the trot cycle"
+    experiment: e1-push
+    where: {controller: nmpc, force: ["100", "200", "300", "400"]}
+    check: all
+    metric: fell
+    op: "=="
+    threshold: 0
+    status: met
+    smoke: {controller: nmpc, force: "400", phase: "06"}
+  - id: e1-push-nmpc-as-tolerant-as-cmpc-fast
+    source: goal
+    claim: "The NMPC survives every push (100-800 N, 12 phases) that the convex MPC (cmpc-fast) survives"
+    experiment: e1-push
+    check: difference
+    metric: fell
+    group_by: [force, phase]
+    a: {controller: nmpc}
+    b: {controller: cmpc-fast}
+    op: "<="
+    threshold: 0
+    status: open
+  - id: e1-push-nmpc-third-of-cmpc-roll
+    source: goal
+    claim: "Under every push of 100-400 N the NMPC's peak roll is at most a third of the convex MPC's (cmpc-fast) under the same push"
+    experiment: e1-push
+    where: {force: ["100", "200", "300", "400"]}
+    check: ratio
+    metric: max_abs_roll_rad
+    group_by: [force, phase]
+    a: {controller: nmpc}
+    b: {controller: cmpc-fast}
+    op: "<="
+    threshold: 0.334
+    status: open
   # ---- E2 noise: the quiet profile against the default-like (fast-stepping) profile
   - id: e2-quiet-10-db
     source: paper

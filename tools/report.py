@@ -157,6 +157,39 @@ def survivors(data, key):
     return counts
 
 
+def monotonic_phases(data, controller):
+    """(phases whose survival is monotonic in the force, phases): no fall at a force below one survived."""
+    forces = sorted({r["force"] for r in data}, key=float)
+    phases = sorted({r["phase"] for r in data}, key=float)
+    fell = {(r["force"], r["phase"]): r["fell"] == "true" for r in data if r["controller"] == controller}
+    ok = 0
+    for p in phases:
+        seq = [fell[(f, p)] for f in forces if (f, p) in fell]
+        first_fall = seq.index(True) if True in seq else len(seq)
+        ok += all(seq[first_fall:])
+    return ok, len(phases)
+
+
+def block_e1_push(report):
+    """Per controller and force: runs without a fall of the 12 phases, the phases' fall pattern, peak roll."""
+    data = rows(report, "e1-push")
+    forces = sorted({r["force"] for r in data}, key=float)
+    controllers = [c for c in ["cmpc-fixed", "cmpc-fast", "nmpc"] if any(r["controller"] == c for r in data)]
+    lines = []
+    for c in controllers:
+        for f in forces:
+            runs = sorted((r for r in data if r["controller"] == c and r["force"] == f), key=lambda r: float(r["phase"]))
+            ok = sum(r["fell"] != "true" for r in runs)
+            pattern = "".join("x" if r["fell"] == "true" else "·" for r in runs)
+            rolls = sorted(float(r["max_abs_roll_rad"]) for r in runs)
+            cell = f"{ok} / {len(runs)}" if ok == len(runs) else f"**{ok} / {len(runs)}**"
+            lines.append([c, f, cell, f"`{pattern}`", f"{rolls[len(rolls) // 2]:.3f}", f"{rolls[-1]:.3f}"])
+    text = table(["controller", "push (N)", "phases without a fall", "phase 0 … 11 (x: fell)",
+                  "peak \|roll\| median (rad)", "peak \|roll\| worst (rad)"], lines)
+    mono = ", ".join("{}: {} of {}".format(c, *monotonic_phases(data, c)) for c in controllers)
+    return text + f"\n\nPhases whose survival is monotonic in the force (no fall below a force it survives): {mono}."
+
+
 def block_e4(report):
     terrains = ["blocks", "boxes", "slippery"]
     counts = survivors(rows(report, "e4"), lambda r: (r["controller"], r["terrain.type"]))
@@ -277,11 +310,11 @@ def block_bench(report):
 
 GENERATORS = {
     "claims": block_claims, "basics": block_basics, "estimation": block_estimation, "e1": block_e1,
-    "e2": block_e2, "e3": block_e3, "e4": block_e4, "e4-low-friction": block_e4_low_friction, "e5-stairs": block_e5_stairs, "e5-course": block_e5_course,
+    "e1-push": block_e1_push, "e2": block_e2, "e3": block_e3, "e4": block_e4, "e4-low-friction": block_e4_low_friction, "e5-stairs": block_e5_stairs, "e5-course": block_e5_course,
     "e5-variants": block_e5_variants, "report-runs": block_report_runs, "bench": block_bench,
 }
 
-FIGURES = [("plot_e1.py", "e1"), ("plot_e2.py", "e2"), ("plot_e3.py", "e3"), ("plot_e4.py", "e4"),
+FIGURES = [("plot_e1.py", "e1"), ("plot_e1_push.py", "e1-push"), ("plot_e2.py", "e2"), ("plot_e3.py", "e3"), ("plot_e4.py", "e4"),
            ("plot_e5.py", "e5-stairs")]
 
 BLOCK = re.compile(r"(<!-- BEGIN GENERATED ([\w-]+) -->\n)(.*?)(<!-- END GENERATED \2 -->)", re.S)

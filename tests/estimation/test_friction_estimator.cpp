@@ -43,6 +43,20 @@ TEST(FrictionEstimator, ASlideDropsTheEstimateToTheMarginOfItsRatio) {
   EXPECT_EQ(est.slips(), 5);
 }
 
+TEST(FrictionEstimator, ASlipDoesNotLowerTheEstimateBelowTheMarginOfARatioHeldRecently) {
+  FrictionEstimator est(0.4, settings());
+  est.update(1.0);
+  est.reportGrip(1.0, 0.25);  // a foot held 0.25 without sliding: mu >= 0.25
+  est.reportGrip(1.5, 0.1);   // a lower ratio held later does not lower that bound
+  est.reportSlip(2.0, 0.06);  // a light foot sliding at a ratio that contradicts it
+  EXPECT_NEAR(est.coefficient(), 0.2, 1e-12);
+  est.reportSlip(2.1, 0.3);  // a slide above the held ratio counts as before
+  EXPECT_NEAR(est.coefficient(), 0.2, 1e-12);
+  // The bound expires hold_time after it was set (then 0.1, held at 1.5, is gone too).
+  est.reportSlip(3.6, 0.07);
+  EXPECT_NEAR(est.coefficient(), 0.8 * 0.07, 1e-12);
+}
+
 TEST(FrictionEstimator, HoldsThenRecoversLinearlyToNominal) {
   FrictionEstimator est(0.4, settings());
   const double dt = 0.002;

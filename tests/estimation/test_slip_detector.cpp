@@ -69,6 +69,29 @@ TEST(SlipDetector, ASlidingFootReportsOnceAfterTheConfirmTicksWithItsMeasuredRat
   EXPECT_EQ(second, 1);
 }
 
+TEST(SlipDetector, TheHeldRatioIsTheMeanOfAStillLoadedFootOverItsLast20Ticks) {
+  SlipDetector detector;
+  FootObservation feet = trotStance();
+  feet.measured_force_world[kRL] = Vec3(0.0, 15.0, 60.0);  // RL holds 0.25, FR 0.1
+  for (int tick = 1; tick < 20; ++tick) {
+    detector.update(feet);
+    EXPECT_EQ(detector.heldRatio(), 0.0) << "held for " << tick << " ticks only";
+  }
+  detector.update(feet);
+  EXPECT_NEAR(detector.heldRatio(), 0.25, 1e-12);
+  // A one-tick torque spike moves the 20-tick mean by a twentieth of itself.
+  feet.measured_force_world[kRL] = Vec3(0.0, 45.0, 60.0);
+  detector.update(feet);
+  EXPECT_NEAR(detector.heldRatio(), 0.25 + (0.75 - 0.25) / 20.0, 1e-12);
+  // A sliding foot holds nothing; the other one's ratio remains.
+  feet.velocity_world[kRL] = Vec3(0.6, 0.0, 0.0);
+  detector.update(feet);
+  EXPECT_NEAR(detector.heldRatio(), 0.1, 1e-12);
+  // Feet in the air hold nothing.
+  detector.update(FootObservation{});
+  EXPECT_EQ(detector.heldRatio(), 0.0);
+}
+
 TEST(SlipDetector, AShortSpikeIsNotASlip) {
   SlipDetector detector;  // confirm_ticks 3
   FootObservation feet = trotStance();

@@ -36,13 +36,18 @@ TEST(Claims, AllTakesTheWorstRunAndBooleansAsNumbers) {
   ClaimResult r = evaluateClaim(c, runs);
   EXPECT_FALSE(r.holds);
   EXPECT_DOUBLE_EQ(r.measured, 0.9);
-  c.where = {{"c", "b"}};
+  c.where = {{"c", {"b"}}};
   r = evaluateClaim(c, runs);
   EXPECT_TRUE(r.holds);
   EXPECT_EQ(r.runs, 1);
+  c.where = {{"c", {"a", "b"}}};  // any of a list of labels
+  r = evaluateClaim(c, runs);
+  EXPECT_TRUE(r.holds);
+  EXPECT_EQ(r.runs, 2);
+  EXPECT_DOUBLE_EQ(r.measured, 0.3);
   c = claim("all", "fell", "==", 0);
   EXPECT_FALSE(evaluateClaim(c, runs).holds);
-  c.where = {{"c", "a"}};
+  c.where = {{"c", {"a"}}};
   EXPECT_TRUE(evaluateClaim(c, runs).holds);
 }
 
@@ -59,10 +64,13 @@ TEST(Claims, AllEqualityReportsTheRunThatMissesIt) {
 
 TEST(Claims, LabelsMatchNeedsEveryWantedAxis) {
   const Labels run = {{"controller", "nmpc"}, {"seed", "101"}};
-  EXPECT_TRUE(labelsMatch(run, {}));
-  EXPECT_TRUE(labelsMatch(run, {{"seed", "101"}}));
-  EXPECT_FALSE(labelsMatch(run, {{"seed", "102"}}));
-  EXPECT_FALSE(labelsMatch(run, {{"terrain", "boxes"}}));
+  EXPECT_TRUE(labelsMatch(run, Labels{}));
+  EXPECT_TRUE(labelsMatch(run, Labels{{"seed", "101"}}));
+  EXPECT_FALSE(labelsMatch(run, Labels{{"seed", "102"}}));
+  EXPECT_FALSE(labelsMatch(run, Labels{{"terrain", "boxes"}}));
+  EXPECT_TRUE(labelsMatch(run, LabelChoices{{"seed", {"102", "101"}}}));
+  EXPECT_FALSE(labelsMatch(run, LabelChoices{{"seed", {"102", "103"}}}));
+  EXPECT_FALSE(labelsMatch(run, LabelChoices{{"controller", {"nmpc"}}, {"terrain", {"boxes"}}}));
 }
 
 TEST(Claims, CountIsTheShareOfRunsThatSatisfyIt) {
@@ -107,7 +115,7 @@ TEST(Claims, MissingResultsAreAProblemNotAPass) {
   EXPECT_FALSE(r.holds);
   EXPECT_NE(r.problem.find("c=b"), std::string::npos) << r.problem;
   Claim none = c;
-  none.where = {{"c", "z"}};
+  none.where = {{"c", {"z"}}};
   EXPECT_NE(evaluateClaim(none, runs).problem, "");
 }
 
@@ -151,8 +159,11 @@ TEST(Claims, ShippedClaimsNameExperimentsAndAxesThatExist) {
     for (const Experiment& x : plan)
       if (x.id == c.experiment) e = &x;
     ASSERT_NE(e, nullptr) << c.id << ": " << c.experiment;
-    for (const Labels* labels : {&c.where, &c.a, &c.b, &c.smoke})
-      for (const auto& [axis, label] : *labels) {
+    LabelChoices named = c.where;
+    for (const Labels* labels : {&c.a, &c.b, &c.smoke})
+      for (const auto& [axis, label] : *labels) named[axis].push_back(label);
+    for (const auto& [axis, labels] : named)
+      for (const std::string& label : labels) {
         bool found = false;
         for (const SweepRun& run : e->sweep.runs)
           for (const auto& [a, l] : run.labels) found = found || (a == axis && l == label);

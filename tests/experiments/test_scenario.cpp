@@ -40,6 +40,7 @@ disturbances:
   drag: {force: 25, angle_deg: 30}
   leash: {stiffness: 150, speed: 0.9}
   pushes: [{force: [0, 80, 0], start: 3, duration: 0.02}]
+  push: {force: [0, -300, 0], start: 5.05}
   random_pushes: {count: 2, min_force: 40, max_force: 60, start: 1, end: 5, seed: 3}
 mismatch: {payload_mass: 1.5, foot_friction: 0.3}
 sensors: {ideal: true, seed: 9, estimator: ground-truth}
@@ -57,8 +58,11 @@ failure: {max_tilt: 0.8}
   EXPECT_NEAR(o.drag_angle, M_PI / 6, 1e-12);
   EXPECT_TRUE(o.leash.enabled);
   EXPECT_EQ(o.leash.stiffness, 150.0);
-  ASSERT_EQ(o.walk_pushes.size(), 3u);
-  EXPECT_EQ(o.walk_pushes[2].force_world, Vec3(0, 80, 0));  // the listed push comes after the random ones
+  ASSERT_EQ(o.walk_pushes.size(), 4u);
+  EXPECT_EQ(o.walk_pushes[2].force_world, Vec3(0, -300, 0));  // the single push after the random ones
+  EXPECT_EQ(o.walk_pushes[2].start, 5.05);
+  EXPECT_EQ(o.walk_pushes[2].duration, 0.01);
+  EXPECT_EQ(o.walk_pushes[3].force_world, Vec3(0, 80, 0));  // then the listed ones
   for (int i = 0; i < 2; ++i) {
     EXPECT_GE(o.walk_pushes[i].force_world.norm(), 40.0 - 1e-9);
     EXPECT_LE(o.walk_pushes[i].force_world.norm(), 60.0 + 1e-9);

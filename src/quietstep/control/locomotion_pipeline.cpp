@@ -273,6 +273,7 @@ void LocomotionPipeline::updateFriction(double t, TickInfo& info) {
     feet.measured_force_world[l] = foot_forces_world_[l];
   }
   const auto onsets = slip_detector_.update(feet);
+  if (const double held = slip_detector_.heldRatio(); held > 0.0) friction_.reportGrip(t, held);
   for (const auto& onset : onsets)
     if (onset) friction_.reportSlip(t, onset->measured_ratio);
   friction_.update(t);

@@ -26,8 +26,17 @@ void FrictionEstimator::reportSlip(double t, double force_ratio) {
   ++slips_;
   last_slip_time_ = t;
   if (!settings_.enabled || !std::isfinite(force_ratio)) return;
-  const double lowered = std::min(coefficient_, settings_.margin * force_ratio);
+  const double grip = t - grip_time_ < settings_.hold_time ? grip_ : 0.0;
+  const double lowered = std::min(coefficient_, settings_.margin * std::max(force_ratio, grip));
   coefficient_ = std::clamp(lowered, std::min(settings_.min_coefficient, nominal_), nominal_);
+}
+
+void FrictionEstimator::reportGrip(double t, double force_ratio) {
+  if (!std::isfinite(force_ratio)) return;
+  if (force_ratio >= grip_ || t - grip_time_ >= settings_.hold_time) {
+    grip_ = force_ratio;
+    grip_time_ = t;
+  }
 }
 
 void FrictionEstimator::update(double t) {

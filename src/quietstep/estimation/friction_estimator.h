@@ -8,6 +8,12 @@
 // pyramid's corners reach sqrt(2) mu, and the plan between two updates is not exact). After hold_time without a slip it
 // recovers towards the nominal value at recovery_rate, so ground that was slippery for a few steps (a wet tile, a
 // plate) does not make the robot timid afterwards.
+//
+// A foot that holds a ratio without sliding bounds the coefficient from below (reportGrip). A slip
+// at a much lower ratio (a lightly loaded foot, the torques' estimate of its force off while the
+// leg swings through) contradicts that bound, so the estimate never drops below margin times the
+// largest ratio held in the last hold_time. On the mu 0.3 floor, turning, this keeps the estimate
+// near 0.2 where single light-foot slips took it to the 0.05 floor (docs/experiments.md, E4).
 #include "quietstep/common/settings.h"
 
 namespace quietstep::estimation {
@@ -27,6 +33,9 @@ class FrictionEstimator {
   FrictionEstimator(double nominal_coefficient, FrictionEstimatorSettings settings = {});
   // A foot slid at time t with tangential / normal force `force_ratio`.
   void reportSlip(double t, double force_ratio);
+  // A loaded foot held `force_ratio` without sliding at time t (slip_detector.h heldRatio): a later
+  // slip does not lower the estimate below margin times the largest such ratio of the last hold_time.
+  void reportGrip(double t, double force_ratio);
   // Time passes (recovery); call once per tick.
   void update(double t);
   double coefficient() const { return coefficient_; }
@@ -43,6 +52,8 @@ class FrictionEstimator {
   double last_update_time_ = 0.0;
   bool updated_once_ = false;
   int slips_ = 0;
+  double grip_ = 0.0;  // the largest held ratio since grip_time_
+  double grip_time_ = -1e9;
 };
 
 }  // namespace quietstep::estimation

@@ -1,5 +1,7 @@
 #include "quietstep/estimation/slip_detector.h"
 
+#include <algorithm>
+
 namespace quietstep::estimation {
 
 void describe(SettingsVisitor& v, SlipSettings& s) {
@@ -16,6 +18,10 @@ double tangentialRatio(const Vec3& force_world) {
   if (force_world.z() <= 0.0) return 0.0;
   return force_world.head<2>().norm() / force_world.z();
 }
+
+namespace {
+constexpr int kGripTicks = 20;  // 40 ms at 500 Hz: a ratio held this long is not a torque spike
+}  // namespace
 
 SlipDetector::SlipDetector(SlipSettings settings) : settings_(settings) {}
 
@@ -43,10 +49,17 @@ std::array<std::optional<SlipOnset>, kNumLegs> SlipDetector::update(const FootOb
   for (int leg = 0; leg < kNumLegs; ++leg) {
     if (!feet.stance[leg]) {
       fast_ticks_[leg] = 0;
+      still_ticks_[leg] = 0;
       slipping_[leg] = false;
       continue;
     }
-    const bool fast = loaded(feet, leg) && movingFast(feet, leg);
+    const bool is_loaded = loaded(feet, leg);
+    const bool fast = is_loaded && movingFast(feet, leg);
+    const bool still = is_loaded && !fast && feet.velocity_world[leg].head<2>().norm() < 0.5 * settings_.speed_threshold;
+    const double ratio = tangentialRatio(feet.measured_force_world[leg]);
+    still_ticks_[leg] = still ? still_ticks_[leg] + 1 : 0;
+    const int n = std::min(still_ticks_[leg], kGripTicks);
+    held_ratio_mean_[leg] = n == 0 ? 0.0 : held_ratio_mean_[leg] + (ratio - held_ratio_mean_[leg]) / n;
     fast_ticks_[leg] = fast ? fast_ticks_[leg] + 1 : 0;
     measured_ratio_sum_[leg] = fast ? measured_ratio_sum_[leg] + tangentialRatio(feet.measured_force_world[leg]) : 0.0;
     if (fast_ticks_[leg] >= settings_.confirm_ticks && !slipping_[leg]) {
@@ -56,6 +69,13 @@ std::array<std::optional<SlipOnset>, kNumLegs> SlipDetector::update(const FootOb
     if (fast_ticks_[leg] == 0) slipping_[leg] = false;
   }
   return onsets;
+}
+
+double SlipDetector::heldRatio() const {
+  double held = 0.0;
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    if (still_ticks_[leg] >= kGripTicks) held = std::max(held, held_ratio_mean_[leg]);
+  return held;
 }
 
 }  // namespace quietstep::estimation

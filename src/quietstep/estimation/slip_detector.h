@@ -54,6 +54,10 @@ class SlipDetector {
   // Returns the onsets of this tick (a foot reports once per slip, until it stops slipping or lifts).
   std::array<std::optional<SlipOnset>, kNumLegs> update(const FootObservation& feet);
   const std::array<bool, kNumLegs>& slipping() const { return slipping_; }
+  // The largest force ratio a loaded stance foot holds without sliding (its mean over the last
+  // kGripTicks ticks, the foot still over all of them), 0 if none: the ground's coefficient is at
+  // least this.
+  double heldRatio() const;
 
  private:
   bool loaded(const FootObservation& feet, int leg) const;
@@ -63,6 +67,8 @@ class SlipDetector {
   std::array<int, kNumLegs> fast_ticks_{};
   std::array<double, kNumLegs> measured_ratio_sum_{};  // over the current run of fast ticks
   std::array<bool, kNumLegs> slipping_{};
+  std::array<int, kNumLegs> still_ticks_{};          // loaded and still, consecutive
+  std::array<double, kNumLegs> held_ratio_mean_{};  // running mean of the ratio over them
 };
 
 }  // namespace quietstep::estimation

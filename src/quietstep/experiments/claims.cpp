@@ -22,6 +22,22 @@ Labels readLabels(const YAML::Node& node, const std::string& where) {
   return labels;
 }
 
+LabelChoices readLabelChoices(const YAML::Node& node, const std::string& where) {
+  LabelChoices choices;
+  if (!node) return choices;
+  if (!node.IsMap()) throw ConfigError(where + " must be a mapping of axis: label or [labels]");
+  for (const auto& kv : node) {
+    std::vector<std::string>& labels = choices[kv.first.Scalar()];
+    if (kv.second.IsSequence()) {
+      for (const YAML::Node& v : kv.second) labels.push_back(v.Scalar());
+      if (labels.empty()) throw ConfigError(where + "." + kv.first.Scalar() + " must list at least one label");
+    } else {
+      labels.push_back(kv.second.Scalar());
+    }
+  }
+  return choices;
+}
+
 Claim readClaim(const YAML::Node& node, const std::string& where) {
   Claim c;
   YAML::Node n = YAML::Clone(node);
@@ -30,7 +46,7 @@ Claim readClaim(const YAML::Node& node, const std::string& where) {
     if (v) n.remove(key);
     return v;
   };
-  c.where = readLabels(take("where"), where + ".where");
+  c.where = readLabelChoices(take("where"), where + ".where");
   c.a = readLabels(take("a"), where + ".a");
   c.b = readLabels(take("b"), where + ".b");
   c.smoke = readLabels(take("smoke"), where + ".smoke");
@@ -92,6 +108,16 @@ std::string labelText(const Labels& labels) {
   return t;
 }
 
+std::string labelText(const LabelChoices& choices) {
+  std::string t;
+  for (const auto& [axis, labels] : choices) {
+    std::string any;
+    for (const std::string& l : labels) any += (any.empty() ? "" : "|") + l;
+    t += (t.empty() ? "" : ",") + axis + "=" + any;
+  }
+  return t;
+}
+
 void evaluateAll(const Claim& c, const std::vector<const ClaimRun*>& runs, ClaimResult& r) {
   bool first = true;
   r.holds = true;
@@ -148,6 +174,14 @@ bool labelsMatch(const Labels& run, const Labels& wanted) {
   for (const auto& [axis, label] : wanted) {
     const auto it = run.find(axis);
     if (it == run.end() || it->second != label) return false;
+  }
+  return true;
+}
+
+bool labelsMatch(const Labels& run, const LabelChoices& wanted) {
+  for (const auto& [axis, labels] : wanted) {
+    const auto it = run.find(axis);
+    if (it == run.end() || std::find(labels.begin(), labels.end(), it->second) == labels.end()) return false;
   }
   return true;
 }

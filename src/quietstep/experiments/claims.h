@@ -8,6 +8,7 @@
 //     source: paper          # paper | goal (an issue's) | guard (a measured floor against regressions)
 //     claim: "At every swing time the NMPC's peak roll is under half the fixed-rate convex MPC's"
 //     experiment: e1         # an experiment of config/report.yaml
+//     where: {swing: ["0.25", "0.30"]}  # the runs it is about: a label, or a list of labels, per axis
 //     check: ratio           # all | count | difference | ratio
 //     metric: max_abs_roll_rad
 //     group_by: [swing]      # difference, ratio: one comparison per value of these axes
@@ -32,10 +33,14 @@ namespace quietstep::experiments {
 using Labels = std::map<std::string, std::string>;  // axis -> value label
 // True when `run` has every axis of `wanted` with its label (an empty `wanted` matches every run).
 bool labelsMatch(const Labels& run, const Labels& wanted);
+// A claim's `where`: axis -> the labels it may have (`force: ["100", "200"]`, or one label).
+using LabelChoices = std::map<std::string, std::vector<std::string>>;
+bool labelsMatch(const Labels& run, const LabelChoices& wanted);
 
 struct Claim {
   std::string id, source, text, experiment, check, metric;
-  Labels where, a, b;
+  LabelChoices where;
+  Labels a, b;
   std::vector<std::string> group_by;
   std::string op;
   double threshold = 0.0;

@@ -130,6 +130,9 @@ void addRandomPushes(ConfigReader r, sim::RunOptions& o) {
 void readDisturbances(YAML::Node node, sim::RunOptions& o, const std::string& where) {
   if (!node) return;
   const YAML::Node pushes = take(node, "pushes");
+  // One push as a mapping (the same fields as an entry of pushes): a sweep can set its force and
+  // its start as two axes (disturbances.push.force, disturbances.push.start), which a list cannot.
+  const YAML::Node push = take(node, "push");
   ConfigReader r(node, "disturbances");
   if (r.has("drag")) {
     ConfigReader d = r.child("drag");
@@ -154,6 +157,7 @@ void readDisturbances(YAML::Node node, sim::RunOptions& o, const std::string& wh
   }
   addRandomPushes(r.child("random_pushes"), o);
   r.rejectUnknownKeys();
+  if (push) o.walk_pushes.push_back(readPush(push, "disturbances.push"));
   if (!pushes) return;
   if (!pushes.IsSequence()) throw ConfigError(where + "disturbances.pushes must be a list");
   for (size_t i = 0; i < pushes.size(); ++i)

@@ -18,7 +18,8 @@
 //     drag: {force: 25, angle_deg: 45}
 //     leash: {stiffness: 200, damping: 20, rest_length: 0.5, angle_deg: 45, speed: 1.0, max_force: 100}
 //     pushes: [{force: [0, 100, 0], start: 10, duration: 0.01}]
-//     random_pushes: {count: 3, force: [50, 100], window: [5, 15], duration: 0.01, seed: 7}
+//     push: {force: [0, 300, 0], start: 5.05}   # one more push (a sweep sets its fields as axes)
+//     random_pushes: {count: 3, min_force: 50, max_force: 100, start: 5, end: 15, duration: 0.01, seed: 7}
 //   mismatch: {payload_mass: 2, payload_position: [0, 0, 0.06], trunk_mass_delta: 0, com_offset: [0, 0, 0],
 //   foot_friction: 0} sensors: {ideal: false, command_delay: 0.003, seed: 1, estimator: kalman} sensor_faults: [{kind:
 //   frozen-imu, start: 3, duration: 1, leg: 0}] failure: {min_height: 0.15, max_tilt: 1.0} terrain: {type: blocks,
