@@ -20,6 +20,9 @@ contact_detection:                      # early touchdown from the measured foot
   enabled: true                         # a swing foot meeting the ground late in its swing becomes a stance foot at once
   force_threshold: 20                   # N of measured foot force [1, 200]
   min_swing_progress: 0.5               # share of the swing after which a contact counts [0, 1]
+  late_descent_speed: 0                 # m/s, a foot without ground at its touchdown keeps descending (0: off) [0, 2]
+  late_max_depth: 0.05                  # m below the planned touchdown a late foot descends to [0, 0.2]
+  late_max_time: 0.08                   # s after its scheduled touchdown a late foot is a stance foot anyway [0, 0.5]
 mpc:                                    # shared by every MPC strategy
   horizon: 20                           # steps [1, 100]
   dt: 0.025                             # s per step; the fixed-rate MPC runs once per step [0.002, 0.1]

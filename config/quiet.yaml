@@ -18,3 +18,6 @@ mpc:
   latency: 0.002
 stance_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
 swing_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
+# A foot that has not met the ground at its scheduled touchdown keeps descending at 0.3 m/s (up to
+# 5 cm, 80 ms) instead of being counted on as a support (planning/footstep_planner.h).
+contact_detection: {late_descent_speed: 0.3}

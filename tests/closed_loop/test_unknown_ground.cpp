@@ -68,13 +68,35 @@ TEST(UnknownGround, NoSlipIsDetectedOnGrippyGround) {
   EXPECT_DOUBLE_EQ(s.min_friction_estimate, kNominalFriction);
 }
 
-// The disturbance observer (opt-in): planning with the estimated drag steadies the slow trot under the
-// handler's 25 N (measured 0.50 -> 0.36 rad/s RMS roll rate over 20 s; 0.19 without the drag).
+// A late foot keeps descending (contact_detection.late_descent_speed, on in the quiet profiles):
+// under the handler's 25 N the front feet of the slow trot meet the ground up to 45 ms after their
+// scheduled touchdown, and a diagonal pair planned onto one real foot rolls the trunk at every step.
+// Tuned on sensor seed 1 (0.51 -> 0.32 rad/s RMS roll rate over 12 s; 0.19 without the drag);
+// evaluated here on seed 101.
+TEST(UnknownGround, ALateFootDescendingLowersTheRollRateUnderTheDrag) {
+  RunOptions o = test::profileWalk("nmpc", "config/quiet-swing0.3.yaml", 1.2, 12.0);
+  o.drag_force = 25.0;
+  o.seed = 101;
+  const experiments::RunSummary late = experiments::runSimulation(o);
+  o.controller.overrides = "contact_detection: {late_descent_speed: 0}";
+  const experiments::RunSummary on_schedule = experiments::runSimulation(o);
+  EXPECT_FALSE(late.fell) << late.failure_reason;
+  EXPECT_FALSE(on_schedule.fell) << on_schedule.failure_reason;
+  EXPECT_LT(late.rms_roll_rate_radps, 0.75 * on_schedule.rms_roll_rate_radps);
+  EXPECT_LT(late.touchdown_speed_p95_mps, 0.75 * on_schedule.touchdown_speed_p95_mps);
+  EXPECT_NEAR(late.mean_forward_speed_mps, 1.2, 0.06);
+}
+
+// The disturbance observer (opt-in): planning with the estimated drag steadies the slow trot when
+// feet are counted on at their scheduled touchdown (measured 0.50 -> 0.36 rad/s RMS roll rate over
+// 20 s; 0.19 without the drag). With the late-foot descent of the quiet profiles it does not help
+// (0.32 -> 0.65 rad/s on seed 1: docs/experiments.md), so it stays off by default.
 TEST(UnknownGround, PlanningWithTheEstimatedDragLowersTheRollRate) {
   RunOptions o = test::profileWalk("nmpc", "config/quiet-swing0.3.yaml", 1.2, 12.0);
   o.drag_force = 25.0;
+  o.controller.overrides = "contact_detection: {late_descent_speed: 0}";
   const experiments::RunSummary off = experiments::runSimulation(o);
-  o.controller.overrides = "disturbance_observer: {enabled: true}";
+  o.controller.overrides = "contact_detection: {late_descent_speed: 0}\ndisturbance_observer: {enabled: true}";
   const experiments::RunSummary on = experiments::runSimulation(o);
   EXPECT_FALSE(off.fell) << off.failure_reason;
   EXPECT_FALSE(on.fell) << on.failure_reason;

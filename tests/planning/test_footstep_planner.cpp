@@ -1,5 +1,5 @@
 // FootstepPlanner: follows the schedule, latches lift-off and touchdown points,
-// predicts feet over the MPC horizon, and handles early touchdowns.
+// predicts feet over the MPC horizon, and handles early and late touchdowns.
 #include <gtest/gtest.h>
 
 #include "quietstep/planning/footstep_planner.h"
@@ -91,6 +91,67 @@ TEST_F(FootstepPlannerTest, EarlyTouchdownBecomesStanceOnlyLateInTheSwing) {
   planner_.update(0.26, feet, Vec4::Zero(), movingBody(0.0));
   EXPECT_FALSE(planner_.earlyContact(Leg::FL));
   EXPECT_TRUE(planner_.target(Leg::FL).stance);
+}
+
+// A foot that feels no ground at its scheduled touchdown stays a swing foot and descends at
+// late_descent_speed below its touchdown (to late_max_depth), out of the MPC's first step, until it
+// feels the ground or late_max_time has passed.
+TEST(FootstepPlannerLate, ALateFootKeepsDescendingUntilItFeelsTheGround) {
+  ContactDetectionSettings detection;
+  detection.late_descent_speed = 0.3;
+  detection.late_max_depth = 0.01;
+  detection.late_max_time = 0.08;
+  FootstepPlanner planner(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds(), detection);
+  auto feet = nominalFeet();
+  planner.reset(0.0, feet);
+  for (double t : {0.001, 0.1, 0.2, 0.249}) planner.update(t, feet, Vec4::Zero(), movingBody(0.0));
+  const int fl = legIndex(Leg::FL);
+  const Vec3 touchdown = planner.target(Leg::FL).touchdown_world;
+  // 20 ms past the scheduled touchdown (FL's stance is [0.25, 0.5)), no force: still looking.
+  planner.update(0.27, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_TRUE(planner.lateContact(Leg::FL));
+  EXPECT_FALSE(planner.target(Leg::FL).stance);
+  EXPECT_NEAR(planner.target(Leg::FL).position_world.z(), touchdown.z() - 0.3 * 0.02, 1e-9);
+  EXPECT_NEAR(planner.target(Leg::FL).velocity_world.z(), -0.3, 1e-12);
+  EXPECT_NEAR((planner.target(Leg::FL).position_world - touchdown).head<2>().norm(), 0.0, 1e-12);
+  gait::ContactTable contacts;
+  std::vector<std::array<Vec3, kNumLegs>> predicted;
+  planner.predictHorizon(0.27, 10, 0.025, movingBody(0.0), contacts, predicted);
+  EXPECT_FALSE(contacts[0][fl]);  // not counted on now
+  EXPECT_TRUE(contacts[1][fl]);   // expected down by the next step
+  // At late_max_depth it holds there.
+  planner.update(0.30, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_NEAR(planner.target(Leg::FL).position_world.z(), touchdown.z() - 0.01, 1e-9);
+  EXPECT_EQ(planner.target(Leg::FL).velocity_world, Vec3::Zero());
+  // It feels the ground: a stance foot where it is.
+  Vec4 force = Vec4::Zero();
+  force[fl] = 50.0;
+  feet[fl].z() -= 0.008;
+  planner.update(0.31, feet, force, movingBody(0.0));
+  EXPECT_FALSE(planner.lateContact(Leg::FL));
+  EXPECT_TRUE(planner.target(Leg::FL).stance);
+  EXPECT_EQ(planner.target(Leg::FL).position_world, feet[fl]);
+  EXPECT_NEAR(planner.target(Leg::FL).stance_progress, 0.06 / 0.25, 1e-9);
+}
+
+TEST(FootstepPlannerLate, ALateFootIsAStanceFootAfterLateMaxTime) {
+  ContactDetectionSettings detection;
+  detection.late_descent_speed = 0.3;
+  detection.late_max_time = 0.08;
+  FootstepPlanner planner(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds(), detection);
+  auto feet = nominalFeet();
+  planner.reset(0.0, feet);
+  for (double t : {0.001, 0.1, 0.2, 0.3, 0.329}) planner.update(t, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_TRUE(planner.lateContact(Leg::FL));
+  planner.update(0.331, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_FALSE(planner.lateContact(Leg::FL));
+  EXPECT_TRUE(planner.target(Leg::FL).stance);
+  // Without late_descent_speed (the embedded default) a foot is a stance foot on schedule.
+  FootstepPlanner on_schedule(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds());
+  on_schedule.reset(0.0, feet);
+  for (double t : {0.001, 0.1, 0.2, 0.251}) on_schedule.update(t, feet, Vec4::Zero(), movingBody(0.0));
+  EXPECT_TRUE(on_schedule.target(Leg::FL).stance);
+  EXPECT_FALSE(on_schedule.lateContact(Leg::FL));
 }
 
 // A stop request: feet down stay down, the swinging pair lands and stays; halted once all are down,

@@ -43,6 +43,7 @@ void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_wor
     stance_foot_world_[l] = feet_world[l];
     swings_[l].reset();
     early_contact_[l] = false;
+    late_contact_[l] = false;
     held_[l] = false;
     back_to_liftoff_[l] = false;
     ground_height_[l] = planned_ground_[l] = feet_world[l].z() - foot_radius_;
@@ -115,6 +116,29 @@ bool FootstepPlanner::touchedDownEarly(Leg leg, double tg, double foot_force) co
 // A foot that met a riser or slid off a nosing is not on the ground it was aimed at: when its sole is
 // more than a level's height (3 cm) off the planned ground, the map's height where it is says where it
 // stands. Otherwise the plan stands: near an edge the map's cells mix the two levels (E5 variants).
+// A swinging foot at or past its scheduled touchdown that still feels no ground (never while halting:
+// a halt keeps the feet where they are).
+bool FootstepPlanner::stillLate(Leg leg, double tg, double foot_force) const {
+  const int l = legIndex(leg);
+  if (!detection_.enabled || detection_.late_descent_speed <= 0.0 || halting_ || targets_[l].stance ||
+      !swings_[l].has_value() || foot_force >= detection_.force_threshold)
+    return false;
+  return gait_.stanceProgress(leg, tg) * gait_.stanceTime() < detection_.late_max_time;
+}
+
+// Straight down from the touchdown at late_descent_speed, to late_max_depth below it.
+void FootstepPlanner::descendLate(Leg leg, double tg) {
+  const int l = legIndex(leg);
+  LegTarget& target = targets_[l];
+  const double late_for = gait_.stanceProgress(leg, tg) * gait_.stanceTime();
+  const double depth = std::min(detection_.late_descent_speed * late_for, detection_.late_max_depth);
+  target.swing_progress = 1.0;
+  target.position_world = target.touchdown_world - Vec3(0.0, 0.0, depth);
+  target.velocity_world =
+      depth < detection_.late_max_depth ? Vec3(0.0, 0.0, -detection_.late_descent_speed) : Vec3::Zero();
+  target.acceleration_world.setZero();
+}
+
 double FootstepPlanner::groundUnder(const Vec3& foot_world, double planned) const {
   if (terrain_ == nullptr || std::abs(foot_world.z() - foot_radius_ - planned) <= kSameLevel) return planned;
   const std::optional<double> z = terrain_->heightAt(foot_world.x(), foot_world.y());
@@ -133,6 +157,11 @@ void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_wo
     }
     if (gait_.inStance(leg, tg)) {
       early_contact_[l] = false;
+      late_contact_[l] = stillLate(leg, tg, foot_force[l]);
+      if (late_contact_[l]) {
+        descendLate(leg, tg);
+        continue;
+      }
       enterStance(leg, gait_.stanceProgress(leg, tg), feet_world[l]);
       held_[l] = halting_;
       continue;
@@ -208,6 +237,11 @@ void FootstepPlanner::predictHorizon(double t, int horizon, double dt, const Bod
     // A leg that touched down early stays on its foot until its scheduled stance.
     const double early_until = early_contact_[l] ? tg + gait_.timeToTouchdown(leg, tg) : tg;
     for (int k = 0; k < horizon; ++k) {
+      if (k == 0 && late_contact_[l]) {  // assumed down by the next step; re-planned every update
+        contacts[k][l] = false;
+        feet[k][l] = targets_[l].touchdown_world;
+        continue;
+      }
       if (tg + (k + 0.5) * dt < early_until) {
         contacts[k][l] = true;
         feet[k][l] = stance_foot_world_[l];
@@ -251,6 +285,10 @@ void describe(SettingsVisitor& v, ContactDetectionSettings& s) {
   v.field("enabled", s.enabled, "a swing foot meeting the ground late in its swing becomes a stance foot at once");
   v.field("force_threshold", s.force_threshold, {1.0, 200.0}, "N of measured foot force");
   v.field("min_swing_progress", s.min_swing_progress, {0.0, 1.0}, "share of the swing after which a contact counts");
+  v.field("late_descent_speed", s.late_descent_speed, {0.0, 2.0},
+          "m/s, a foot without ground at its touchdown keeps descending (0: off)");
+  v.field("late_max_depth", s.late_max_depth, {0.0, 0.2}, "m below the planned touchdown a late foot descends to");
+  v.field("late_max_time", s.late_max_time, {0.0, 0.5}, "s after its scheduled touchdown a late foot is a stance foot anyway");
 }
 
 }  // namespace quietstep::planning

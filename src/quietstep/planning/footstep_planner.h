@@ -52,10 +52,17 @@ struct BodyMotion {
 // Early touchdown: a swing foot that meets the ground late in its swing becomes a
 // stance foot at once (instead of being pushed into the ground until the scheduled
 // touchdown, which kicks the body).
+// Late touchdown: a foot that has not met the ground at its scheduled touchdown (the body
+// pitched by a pull, ground lower than planned) stays a swing foot and keeps descending slowly
+// below its touchdown, for at most late_max_time, instead of being counted on as a support that
+// is not there (the MPC and the WBIC would plan its share of the weight onto air).
 struct ContactDetectionSettings {
   bool enabled = true;
   double force_threshold = 20.0;    // N of measured foot force
   double min_swing_progress = 0.5;  // only in the second half of the swing
+  double late_descent_speed = 0.0;  // m/s below the touchdown; 0: a late foot enters stance on schedule
+  double late_max_depth = 0.05;     // m below the planned touchdown
+  double late_max_time = 0.08;      // s after the scheduled touchdown: then it is a stance foot anyway
 };
 void describe(SettingsVisitor& v, ContactDetectionSettings& s);
 
@@ -88,6 +95,8 @@ class FootstepPlanner {
   const gait::GaitSchedule& gait() const { return gait_; }
   // True while a leg that touched down early waits for its scheduled stance.
   bool earlyContact(Leg leg) const { return early_contact_[legIndex(leg)]; }
+  // True while a leg past its scheduled touchdown still looks for the ground.
+  bool lateContact(Leg leg) const { return late_contact_[legIndex(leg)]; }
   double gaitTime(double t) const { return t - gait_start_; }
 
   // Contact table (stance at the middle of each step) and foot positions for steps
@@ -105,6 +114,8 @@ class FootstepPlanner {
                       std::vector<std::array<Vec3, kNumLegs>>& feet) const;
   void enterStance(Leg leg, double progress, const Vec3& foot_world);
   bool touchedDownEarly(Leg leg, double tg, double foot_force) const;
+  bool stillLate(Leg leg, double tg, double foot_force) const;
+  void descendLate(Leg leg, double tg);
   double groundUnder(const Vec3& foot_world, double planned) const;
 
   gait::GaitSchedule gait_;
@@ -113,6 +124,7 @@ class FootstepPlanner {
   ContactDetectionSettings detection_;
   double foot_radius_;
   std::array<bool, kNumLegs> early_contact_{};
+  std::array<bool, kNumLegs> late_contact_{};
   double gait_start_ = 0.0;
   std::array<LegTarget, kNumLegs> targets_;
   std::array<std::optional<planning::SwingTrajectory>, kNumLegs> swings_;
