@@ -265,7 +265,9 @@ claims:
     metric: fell
     op: "=="
     threshold: 0
-    status: met  # 8 of 8 (0.6-1.2 m/s, seeds 101-102), report of 163c672
+    # 8 of 8 in the report of 163c672; with the late-foot descent of 65e9ad4 the run at 1.2 m/s on
+    # seed 101 falls (a regression, traded for the drag and touchdown results: docs/experiments.md)
+    status: open
     smoke: {controller: nmpc, command.vx: "1.2", command.yaw_rate: "0.0", sensors.seed: "101"}
   - id: e4-low-friction-nmpc-turning
     source: goal
