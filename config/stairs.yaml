@@ -36,6 +36,3 @@ terrain:
   stair_swing_gains: {kp: [10, 10, 10], kd: [2, 1, 1]}
 # Two feet on the second step and two on the floor are 26 cm apart; power peaks on a step up.
 safety: {max_foot_height_spread: 0.4, power_limit: 1000}
-# A foot that has not met the ground at its scheduled touchdown keeps descending at 0.3 m/s (up to
-# 5 cm, 80 ms) instead of being counted on as a support (planning/footstep_planner.h).
-contact_detection: {late_descent_speed: 0.3}
