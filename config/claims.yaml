@@ -138,7 +138,8 @@ claims:
     b: {controller: cmpc-fast}
     op: "<="
     threshold: 0
-    status: open
+    status: met  # 84 of 84 against cmpc-fast's 83 of 84, report of b577d7b
+    smoke: {force: "600", phase: "06"}
   - id: e1-push-nmpc-third-of-cmpc-roll
     source: goal
     claim: "Under every push of 100-400 N the NMPC's peak roll is at most a third of the convex MPC's (cmpc-fast) under the same push"
@@ -197,7 +198,8 @@ claims:
     metric: touchdown_speed_p95_mps
     op: "<="
     threshold: 0.35
-    status: open
+    status: met  # 0.332 with the late-foot descent (0.81 before), report of b577d7b
+    smoke: {profile: quiet, speed: "1.0"}
   # ---- E3 turning on a slippery floor (mu 0.15)
   - id: e3-nmpc-above-3-radps
     source: paper
@@ -290,7 +292,9 @@ claims:
     op: "=="
     threshold: 0
     at_least: 1.0
-    status: met  # 20 of 20 with slip handling (0 of 20 before), report of 163c672
+    # 20 of 20 with slip handling (0 of 20 before), report of 163c672; 19 of 20 since the late-foot
+    # descent of the quiet profile (seed 105 falls; report of b577d7b): a regression, open until fixed
+    status: open
     smoke: {controller: nmpc, terrain.type: slippery, terrain.seed: "101"}
   # ---- E5 stairs
   - id: e5-stairs-quieter-than-default
