@@ -5,6 +5,8 @@
 // (sensor seeds 101-103, plate seeds 121-123, also outside E4's evaluation seeds 101-120).
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "quietstep/experiments/simulation_run.h"
 #include "support/scenarios.h"
 
@@ -68,18 +70,24 @@ TEST(UnknownGround, NoSlipIsDetectedOnGrippyGround) {
   EXPECT_DOUBLE_EQ(s.min_friction_estimate, kNominalFriction);
 }
 
+// The slow trot (0.3 s swing) at 1.2 m/s for 12 s under the handler's 25 N drag, with `overrides`.
+experiments::RunSummary dragWalk(const std::string& overrides, unsigned seed) {
+  RunOptions o = test::profileWalk("nmpc", "config/quiet-swing0.3.yaml", 1.2, 12.0);
+  o.drag_force = 25.0;
+  o.seed = seed;
+  o.controller.overrides = overrides;
+  return experiments::runSimulation(o);
+}
+const std::string kOnSchedule = "contact_detection: {late_descent_speed: 0}";  // feet counted on at touchdown
+
 // A late foot keeps descending (contact_detection.late_descent_speed, on in the quiet profiles):
 // under the handler's 25 N the front feet of the slow trot meet the ground up to 45 ms after their
 // scheduled touchdown, and a diagonal pair planned onto one real foot rolls the trunk at every step.
 // Tuned on sensor seed 1 (0.51 -> 0.32 rad/s RMS roll rate over 12 s; 0.19 without the drag);
 // evaluated here on seed 101.
 TEST(UnknownGround, ALateFootDescendingLowersTheRollRateUnderTheDrag) {
-  RunOptions o = test::profileWalk("nmpc", "config/quiet-swing0.3.yaml", 1.2, 12.0);
-  o.drag_force = 25.0;
-  o.seed = 101;
-  const experiments::RunSummary late = experiments::runSimulation(o);
-  o.controller.overrides = "contact_detection: {late_descent_speed: 0}";
-  const experiments::RunSummary on_schedule = experiments::runSimulation(o);
+  const experiments::RunSummary late = dragWalk("", 101);
+  const experiments::RunSummary on_schedule = dragWalk(kOnSchedule, 101);
   EXPECT_FALSE(late.fell) << late.failure_reason;
   EXPECT_FALSE(on_schedule.fell) << on_schedule.failure_reason;
   EXPECT_LT(late.rms_roll_rate_radps, 0.75 * on_schedule.rms_roll_rate_radps);
@@ -92,12 +100,8 @@ TEST(UnknownGround, ALateFootDescendingLowersTheRollRateUnderTheDrag) {
 // 20 s; 0.19 without the drag). With the late-foot descent of the quiet profiles it does not help
 // (0.32 -> 0.65 rad/s on seed 1: docs/experiments.md), so it stays off by default.
 TEST(UnknownGround, PlanningWithTheEstimatedDragLowersTheRollRate) {
-  RunOptions o = test::profileWalk("nmpc", "config/quiet-swing0.3.yaml", 1.2, 12.0);
-  o.drag_force = 25.0;
-  o.controller.overrides = "contact_detection: {late_descent_speed: 0}";
-  const experiments::RunSummary off = experiments::runSimulation(o);
-  o.controller.overrides = "contact_detection: {late_descent_speed: 0}\ndisturbance_observer: {enabled: true}";
-  const experiments::RunSummary on = experiments::runSimulation(o);
+  const experiments::RunSummary off = dragWalk(kOnSchedule, 1);
+  const experiments::RunSummary on = dragWalk(kOnSchedule + "\ndisturbance_observer: {enabled: true}", 1);
   EXPECT_FALSE(off.fell) << off.failure_reason;
   EXPECT_FALSE(on.fell) << on.failure_reason;
   EXPECT_LT(on.rms_roll_rate_radps, 0.85 * off.rms_roll_rate_radps);

@@ -61,7 +61,7 @@ std::array<std::optional<SlipOnset>, kNumLegs> SlipDetector::update(const FootOb
     const int n = std::min(still_ticks_[leg], kGripTicks);
     held_ratio_mean_[leg] = n == 0 ? 0.0 : held_ratio_mean_[leg] + (ratio - held_ratio_mean_[leg]) / n;
     fast_ticks_[leg] = fast ? fast_ticks_[leg] + 1 : 0;
-    measured_ratio_sum_[leg] = fast ? measured_ratio_sum_[leg] + tangentialRatio(feet.measured_force_world[leg]) : 0.0;
+    measured_ratio_sum_[leg] = fast ? measured_ratio_sum_[leg] + ratio : 0.0;
     if (fast_ticks_[leg] >= settings_.confirm_ticks && !slipping_[leg]) {
       slipping_[leg] = true;
       onsets[leg] = SlipOnset{legFromIndex(leg), measured_ratio_sum_[leg] / fast_ticks_[leg]};

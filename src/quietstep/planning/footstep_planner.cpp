@@ -113,9 +113,11 @@ bool FootstepPlanner::touchedDownEarly(Leg leg, double tg, double foot_force) co
          gait_.swingProgress(leg, tg) >= detection_.min_swing_progress && foot_force >= detection_.force_threshold;
 }
 
-// A foot that met a riser or slid off a nosing is not on the ground it was aimed at: when its sole is
-// more than a level's height (3 cm) off the planned ground, the map's height where it is says where it
-// stands. Otherwise the plan stands: near an edge the map's cells mix the two levels (E5 variants).
+// s since the scheduled touchdown of a leg the schedule has in stance.
+double FootstepPlanner::sinceScheduledTouchdown(Leg leg, double tg) const {
+  return gait_.stanceProgress(leg, tg) * gait_.stanceTime();
+}
+
 // A swinging foot at or past its scheduled touchdown that still feels no ground (never while halting:
 // a halt keeps the feet where they are).
 bool FootstepPlanner::stillLate(Leg leg, double tg, double foot_force) const {
@@ -123,15 +125,15 @@ bool FootstepPlanner::stillLate(Leg leg, double tg, double foot_force) const {
   if (!detection_.enabled || detection_.late_descent_speed <= 0.0 || halting_ || targets_[l].stance ||
       !swings_[l].has_value() || foot_force >= detection_.force_threshold)
     return false;
-  return gait_.stanceProgress(leg, tg) * gait_.stanceTime() < detection_.late_max_time;
+  return sinceScheduledTouchdown(leg, tg) < detection_.late_max_time;
 }
 
 // Straight down from the touchdown at late_descent_speed, to late_max_depth below it.
 void FootstepPlanner::descendLate(Leg leg, double tg) {
   const int l = legIndex(leg);
   LegTarget& target = targets_[l];
-  const double late_for = gait_.stanceProgress(leg, tg) * gait_.stanceTime();
-  const double depth = std::min(detection_.late_descent_speed * late_for, detection_.late_max_depth);
+  const double depth =
+      std::min(detection_.late_descent_speed * sinceScheduledTouchdown(leg, tg), detection_.late_max_depth);
   target.swing_progress = 1.0;
   target.position_world = target.touchdown_world - Vec3(0.0, 0.0, depth);
   target.velocity_world =
@@ -139,6 +141,9 @@ void FootstepPlanner::descendLate(Leg leg, double tg) {
   target.acceleration_world.setZero();
 }
 
+// A foot that met a riser or slid off a nosing is not on the ground it was aimed at: when its sole is
+// more than a level's height (3 cm) off the planned ground, the map's height where it is says where it
+// stands. Otherwise the plan stands: near an edge the map's cells mix the two levels (E5 variants).
 double FootstepPlanner::groundUnder(const Vec3& foot_world, double planned) const {
   if (terrain_ == nullptr || std::abs(foot_world.z() - foot_radius_ - planned) <= kSameLevel) return planned;
   const std::optional<double> z = terrain_->heightAt(foot_world.x(), foot_world.y());

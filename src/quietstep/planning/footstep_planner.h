@@ -114,6 +114,7 @@ class FootstepPlanner {
                       std::vector<std::array<Vec3, kNumLegs>>& feet) const;
   void enterStance(Leg leg, double progress, const Vec3& foot_world);
   bool touchedDownEarly(Leg leg, double tg, double foot_force) const;
+  double sinceScheduledTouchdown(Leg leg, double tg) const;
   bool stillLate(Leg leg, double tg, double foot_force) const;
   void descendLate(Leg leg, double tg);
   double groundUnder(const Vec3& foot_world, double planned) const;
