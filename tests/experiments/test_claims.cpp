@@ -145,6 +145,15 @@ TEST(Claims, FileErrorsNameTheClaim) {
   }
   std::ofstream(p) << "claims:\n  - {id: a, claim: x, experiment: e1, check: ratio, metric: m, op: '<', status: met}\n";
   EXPECT_THROW(loadClaims(p.string()), ConfigError);  // a ratio needs a and b
+  std::ofstream(p) << "claims:\n  - {id: a, claim: x, experiment: e1, check: all, metric: m, op: '<', threshold: 1, "
+                      "status: met, where: {c: []}}\n";
+  try {
+    loadClaims(p.string());
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("claims[0].where.c must list at least one label"), std::string::npos)
+        << e.what();
+  }
   std::filesystem::remove(p);
 }
 
