@@ -43,6 +43,12 @@ nmpc:                                   # the SO(3) NMPC
     angular_velocity: [1, 1, 1]         # body frame [0, 1e+06] each
     orientation: [300, 300, 100]        # roll, pitch, yaw components of the SO(3) error [0, 1e+06] each
     force: [1e-04, 1e-04, 1e-04]        # per foot, x, y, z, from the weight-sharing reference [1e-09, 1] each
+  slip_weights:                         # of the cost once a foot has slipped (friction estimate below the assumed)
+    position: [20, 20, 200]             # COM x, y, z [0, 1e+06] each
+    velocity: [5, 5, 10]                # COM, world frame [0, 1e+06] each
+    angular_velocity: [0.4, 0.4, 9]     # body frame [0, 1e+06] each
+    orientation: [10, 10, 300]          # roll, pitch, yaw components of the SO(3) error [0, 1e+06] each
+    force: [1e-04, 1e-04, 1e-04]        # per foot, x, y, z, from the weight-sharing reference [1e-09, 1] each
   sqp_iterations: 1                     # SQP iterations per update (1: real-time iteration) [1, 20]
   exact_exponential: false              # orientation update by the exact exponential (else 3rd order)
 wbic:                                   # whole-body impulse control (wbc/wbic.h)
@@ -169,6 +175,7 @@ friction_estimate:                      # friction coefficient lowered after sli
   hold_time: 2                          # s without a slip before the estimate recovers [0, 60]
   recovery_rate: 0.05                   # per s, towards the profile's friction_coefficient [0, 10]
   recovery_gains_time: 0.5              # s after a slip with the slip gains on stance legs [0, 60]
+  slippery_share: 0.75                  # the estimate below this share of friction_coefficient: slippery ground (the NMPC's slip weights) [0, 1]
 disturbance_observer:                   # external force on the trunk, planned with (estimation/disturbance_observer.h)
   enabled: false                        # estimate the external force on the trunk and plan with it
   bandwidth: 2                          # 1/s, how fast the estimate follows the force [0.1, 50]

@@ -57,6 +57,30 @@ TEST(FrictionEstimator, ASlipDoesNotLowerTheEstimateBelowTheMarginOfARatioHeldRe
   EXPECT_NEAR(est.coefficient(), 0.8 * 0.07, 1e-12);
 }
 
+// The ground is slippery (the NMPC's slip weights) only once the estimate is below slippery_share of
+// the nominal: a slide near the assumed ratio (a late foot meeting the ground still moving) is not.
+TEST(FrictionEstimator, SlipperyOnlyWellBelowTheNominal) {
+  FrictionEstimatorSettings s = settings();
+  s.slippery_share = 0.75;
+  FrictionEstimator est(0.4, s);
+  est.update(1.0);
+  EXPECT_FALSE(est.slippery());
+  est.reportSlip(1.0, 0.45);  // 0.36: above 0.75 x 0.4
+  EXPECT_NEAR(est.coefficient(), 0.36, 1e-12);
+  EXPECT_FALSE(est.slippery());
+  est.reportSlip(1.2, 0.3);  // 0.24: slippery
+  EXPECT_TRUE(est.slippery());
+  // Recovery ends it once the estimate is back at 0.3: 2 s hold, then 0.05 per s from 0.24 (at 4.4 s).
+  auto runUntil = [&](double t_end) {
+    for (int i = 1; 1.2 + 0.01 * i <= t_end + 1e-9; ++i) est.update(1.2 + 0.01 * i);
+  };
+  est.update(1.2);
+  runUntil(4.3);  // 0.285
+  EXPECT_TRUE(est.slippery()) << est.coefficient();
+  runUntil(4.5);  // 0.305
+  EXPECT_FALSE(est.slippery()) << est.coefficient();
+}
+
 TEST(FrictionEstimator, HoldsThenRecoversLinearlyToNominal) {
   FrictionEstimator est(0.4, settings());
   const double dt = 0.002;

@@ -254,6 +254,29 @@ TEST(Nmpc, PushesTowardsTheReference) {
   EXPECT_LT(moment.x(), -0.5);
 }
 
+// Once the ground has made a foot slip, the plan is the one of the slip weights: the same
+// problem solved with slipped_ground equals it solved by an NMPC whose weights are the slip weights.
+TEST(Nmpc, SlippedGroundPlansWithTheSlipWeights) {
+  MpcProblem p = trotProblem(24, 0.026, 1.0, 11);
+  p.x0.rotation = so3::exp(Vec3(0.05, -0.03, 0.0));
+  p.x0.velocity_world.y() = 0.2;
+  MpcProblem slipped = p;
+  slipped.params.slipped_ground = true;
+  NmpcSettings slip_as_weights;
+  slip_as_weights.weights = slip_as_weights.slip_weights;
+
+  Nmpc flagged, reweighted(slip_as_weights), quiet;
+  flagged.setProblem(slipped);
+  reweighted.setProblem(p);
+  quiet.setProblem(p);
+  ASSERT_EQ(flagged.iterate(), MpcStatus::kOk);
+  ASSERT_EQ(reweighted.iterate(), MpcStatus::kOk);
+  ASSERT_EQ(quiet.iterate(), MpcStatus::kOk);
+  for (int k = 0; k < p.horizon; ++k)
+    EXPECT_LT((flagged.solution().forces_world[k] - reweighted.solution().forces_world[k]).norm(), 1e-9) << k;
+  EXPECT_GT((flagged.solution().forces_world[0] - quiet.solution().forces_world[0]).norm(), 1.0);
+}
+
 TEST(Nmpc, WarmStartShiftsTheSolutionInTime) {
   MpcProblem p = trotProblem(20, 0.025, 1.0);
   Nmpc nmpc;

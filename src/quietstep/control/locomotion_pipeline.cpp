@@ -299,6 +299,7 @@ void LocomotionPipeline::updateMpc(double t, const RobotState& state, const plan
   in.params.mass = mass_;
   in.params.inertia_body = inertia_body_;
   in.params.friction_coefficient = friction_.coefficient();
+  in.params.slipped_ground = friction_.slippery();
   in.params.external_force_world = plannedExternalForce();
   in.params.max_normal_force = config_.mpc.max_normal_force;
   in.params.min_normal_force = stair_decision_.stair_gains ? config_.terrain.stair_min_normal_force : 0.0;

@@ -14,6 +14,8 @@ void describe(SettingsVisitor& v, FrictionEstimatorSettings& s) {
   v.field("recovery_rate", s.recovery_rate, {0.0, 10.0}, "per s, towards the profile's friction_coefficient");
   v.field("recovery_gains_time", s.recovery_gains_time, {0.0, 60.0},
           "s after a slip with the slip gains on stance legs");
+  v.field("slippery_share", s.slippery_share, {0.0, 1.0},
+          "the estimate below this share of friction_coefficient: slippery ground (the NMPC's slip weights)");
 }
 
 FrictionEstimator::FrictionEstimator(double nominal_coefficient, FrictionEstimatorSettings settings)

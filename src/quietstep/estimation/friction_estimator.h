@@ -25,6 +25,10 @@ struct FrictionEstimatorSettings {
   double hold_time = 2.0;            // s without a slip before recovering
   double recovery_rate = 0.05;       // per s
   double recovery_gains_time = 0.5;  // s after a slip that the stance legs keep the slip gains
+  // The ground counts as slippery (the NMPC plans with its slip weights) while the estimate is below
+  // this share of the nominal value. A foot that slides at a ratio near the nominal one (a late foot
+  // meeting the ground while still moving) says little about the ground and changes nothing else.
+  double slippery_share = 0.75;
 };
 void describe(SettingsVisitor& v, FrictionEstimatorSettings& s);
 
@@ -42,6 +46,8 @@ class FrictionEstimator {
   // A slip within the last recovery_gains_time (the controller stiffens the stance legs).
   bool recovering(double t) const { return t - last_slip_time_ < settings_.recovery_gains_time; }
   double nominal() const { return nominal_; }
+  // The ground has proved clearly less grippy than assumed (coefficient < slippery_share * nominal).
+  bool slippery() const { return coefficient_ < settings_.slippery_share * nominal_; }
   int slips() const { return slips_; }
 
  private:

@@ -27,6 +27,9 @@ struct SrbParams {
   // the disturbance observer, estimation/disturbance_observer.h).
   Vec3 external_force_world = Vec3::Zero();
   double friction_coefficient = 0.4;      // mu of the pyramid |f_x|, |f_y| <= mu f_z
+  // A foot has slipped where the ground is clearly less grippy than the profile assumed
+  // (estimation/friction_estimator.h slippery()): the NMPC plans with its slip_weights.
+  bool slipped_ground = false;
   double max_normal_force = 150.0;        // N, per foot in stance
   // N, per foot in stance: an unloaded stance foot is held only by the leg, and on a stair nosing
   // it slides off; imposed as |f_x|, |f_y| <= mu (f_z - f_min) (the pyramid shifted up by f_min).

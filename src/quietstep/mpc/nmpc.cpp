@@ -83,6 +83,10 @@ struct Nmpc::Impl {
   explicit Impl(NmpcSettings s) : settings(std::move(s)), solver(settings.qp) {}
 
   int N() const { return problem.horizon; }
+  // The cost of this problem: the slip weights once the ground has made a foot slip.
+  const NmpcWeights& weights() const {
+    return problem.params.slipped_ground ? settings.slip_weights : settings.weights;
+  }
 
   void shiftIterate();
   void coldStart();
@@ -165,7 +169,7 @@ SrbTangent Nmpc::Impl::stateResidual(int k, const SrbState& s) const {
 }
 
 double Nmpc::Impl::cost(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const {
-  const NmpcWeights& w = settings.weights;
+  const NmpcWeights& w = weights();
   SrbTangent W;
   W << w.position, w.orientation, w.velocity, w.angular_velocity;
   Vec12 Wf;
@@ -187,7 +191,7 @@ void Nmpc::Impl::linearise() {
 }
 
 void Nmpc::Impl::buildQp() {
-  const NmpcWeights& w = settings.weights;
+  const NmpcWeights& w = weights();
   SrbTangent W;
   W << w.position, w.orientation, w.velocity, w.angular_velocity;
   Vec12 Wf;
@@ -361,8 +365,16 @@ void describe(SettingsVisitor& v, NmpcWeights& s) {
   v.field("force", s.force, {1e-9, 1.0}, "per foot, x, y, z, from the weight-sharing reference");
 }
 
+NmpcWeights slipWeights() {
+  NmpcWeights w;  // the quiet weights but for the trunk's rotation
+  w.orientation = Vec3(10, 10, 300);
+  w.angular_velocity = Vec3(0.4, 0.4, 9);
+  return w;
+}
+
 void describe(SettingsVisitor& v, NmpcSettings& s) {
   group(v, "weights", s.weights, "of the cost (the paper's form)");
+  group(v, "slip_weights", s.slip_weights, "of the cost once a foot has slipped (friction estimate below the assumed)");
   v.field("sqp_iterations", s.sqp_iterations, {1, 20}, "SQP iterations per update (1: real-time iteration)");
   v.field("exact_exponential", s.exact_exponential, "orientation update by the exact exponential (else 3rd order)");
 }
