@@ -267,9 +267,9 @@ claims:
     metric: fell
     op: "=="
     threshold: 0
-    # 8 of 8 in the report of 163c672; with the late-foot descent of 65e9ad4 the run at 1.2 m/s on
-    # seed 101 falls (a regression, traded for the drag and touchdown results: docs/experiments.md)
-    status: open
+    # 8 of 8 in the report of 163c672; 7 of 8 with the late-foot descent of 65e9ad4 (1.2 m/s, seed
+    # 101 fell); 8 of 8 again with the NMPC's slip weights (report of bc6442d)
+    status: met
     smoke: {controller: nmpc, command.vx: "1.2", command.yaw_rate: "0.0", sensors.seed: "101"}
   - id: e4-low-friction-nmpc-turning
     source: goal
@@ -281,7 +281,10 @@ claims:
     op: "=="
     threshold: 0
     at_least: 1.0
-    status: open
+    # 13 of 24 in the report of b577d7b (0 of 8 turning at 1.0-1.2 m/s); 24 of 24 with the NMPC's
+    # slip weights (report of bc6442d)
+    status: met
+    smoke: {controller: nmpc, command.vx: "1.0", command.yaw_rate: "1.0", sensors.seed: "101"}
   - id: e4-nmpc-slippery
     source: paper
     claim: "The NMPC crosses an unannounced slippery plate (mu 0.1) in every trial (20 evaluation seeds)"
@@ -292,9 +295,9 @@ claims:
     op: "=="
     threshold: 0
     at_least: 1.0
-    # 20 of 20 with slip handling (0 of 20 before), report of 163c672; 19 of 20 since the late-foot
-    # descent of the quiet profile (seed 105 falls; report of b577d7b): a regression, open until fixed
-    status: open
+    # 20 of 20 with slip handling (0 of 20 before), report of 163c672; 19 of 20 with the late-foot
+    # descent (seed 105 fell; report of b577d7b); 20 of 20 with the NMPC's slip weights (bc6442d)
+    status: met
     smoke: {controller: nmpc, terrain.type: slippery, terrain.seed: "101"}
   # ---- E5 stairs
   - id: e5-stairs-quieter-than-default

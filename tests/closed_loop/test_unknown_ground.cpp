@@ -53,7 +53,7 @@ class SlipperyPlate : public ::testing::TestWithParam<unsigned> {};
 // the ground was slippery (its estimate fell below slippery_share of the nominal, so it planned with
 // the NMPC's slip weights and a pyramid of at most 0.3). How far the estimate falls is bounded by the
 // ratios the feet held in the last 2 s (friction_estimator.h): on E4's 20 evaluation seeds it ended
-// at 0.085-0.172, not at the plate's 0.1.
+// at 0.086-0.173 (report of bc6442d), not at the plate's 0.1.
 TEST_P(SlipperyPlate, CrossesAnUnannouncedMu01Plate) {
   RunOptions o = test::profileWalk("nmpc", "config/quiet.yaml", 0.6, 12.0);
   o.terrain.type = "slippery";
