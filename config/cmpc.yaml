@@ -43,7 +43,7 @@ nmpc:                                   # the SO(3) NMPC
     angular_velocity: [1, 1, 1]         # body frame [0, 1e+06] each
     orientation: [300, 300, 100]        # roll, pitch, yaw components of the SO(3) error [0, 1e+06] each
     force: [1e-04, 1e-04, 1e-04]        # per foot, x, y, z, from the weight-sharing reference [1e-09, 1] each
-  slip_weights:                         # of the cost once a foot has slipped (friction estimate below the assumed)
+  slip_weights:                         # of the cost on slippery ground (friction estimate below slippery_share of the assumed)
     position: [20, 20, 200]             # COM x, y, z [0, 1e+06] each
     velocity: [5, 5, 10]                # COM, world frame [0, 1e+06] each
     angular_velocity: [0.4, 0.4, 9]     # body frame [0, 1e+06] each

@@ -39,10 +39,14 @@ TEST_P(SlipperyFloor, WalksOnAnUnannouncedMu03Floor) {
   EXPECT_NEAR(s.mean_forward_speed_mps, c.speed, 0.1 * c.speed);
   EXPECT_LT(s.max_abs_roll_rad, 0.25);
   EXPECT_LE(s.min_friction_estimate, kNominalFriction);
+  // Turning fast, feet slide and the estimate falls into the slippery range (the NMPC's slip weights).
+  if (c.speed >= 1.0 && c.yaw_rate != 0.0) {
+    EXPECT_LT(s.min_friction_estimate, estimation::FrictionEstimatorSettings{}.slippery_share * kNominalFriction);
+  }
 }
 
 // Turning at 1 rad/s at 1.0-1.2 m/s the NMPC fell on every seed until it planned with its slip
-// weights once a foot had slipped (mpc/nmpc.h slipWeights; the convex MPCs walked).
+// weights once the estimate was in the slippery range (mpc/nmpc.h slipWeights; the convex MPCs walked).
 INSTANTIATE_TEST_SUITE_P(Eval, SlipperyFloor,
                          ::testing::Values(FloorCase{0.6, 0.0, 101}, FloorCase{1.2, 0.0, 102}, FloorCase{0.6, 1.0, 103},
                                            FloorCase{1.0, 1.0, 103}, FloorCase{1.2, -1.0, 101}));
@@ -51,9 +55,9 @@ class SlipperyPlate : public ::testing::TestWithParam<unsigned> {};
 
 // E4's plate (mu 0.1, 4 m long, 0.8 m ahead) at 0.6 m/s: crossed, and the controller found out that
 // the ground was slippery (its estimate fell below slippery_share of the nominal, so it planned with
-// the NMPC's slip weights and a pyramid of at most 0.3). How far the estimate falls is bounded by the
-// ratios the feet held in the last 2 s (friction_estimator.h): on E4's 20 evaluation seeds it ended
-// at 0.086-0.173 (report of bc6442d), not at the plate's 0.1.
+// the NMPC's slip weights and a pyramid of at most 0.3) and within twice the plate's 0.1. How far
+// the estimate falls is bounded by the ratios the feet held in the last 2 s (friction_estimator.h):
+// on E4's 20 evaluation seeds it ended at 0.086-0.173 (report of bc6442d), not at the plate's 0.1.
 TEST_P(SlipperyPlate, CrossesAnUnannouncedMu01Plate) {
   RunOptions o = test::profileWalk("nmpc", "config/quiet.yaml", 0.6, 12.0);
   o.terrain.type = "slippery";
@@ -62,6 +66,7 @@ TEST_P(SlipperyPlate, CrossesAnUnannouncedMu01Plate) {
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_GE(s.slips, 1.0);
   EXPECT_LT(s.min_friction_estimate, estimation::FrictionEstimatorSettings{}.slippery_share * kNominalFriction);
+  EXPECT_LT(s.min_friction_estimate, 2.0 * 0.1);  // within twice the plate's coefficient
   EXPECT_GT(s.final_x_m, 0.6 * 12.0 * 0.8);  // it did not stall on the plate
 }
 

@@ -71,14 +71,19 @@ TEST(FrictionEstimator, SlipperyOnlyWellBelowTheNominal) {
   est.reportSlip(1.2, 0.3);  // 0.24: slippery
   EXPECT_TRUE(est.slippery());
   // Recovery ends it once the estimate is back at 0.3: 2 s hold, then 0.05 per s from 0.24 (at 4.4 s).
+  int tick = 0;  // 10 ms ticks from t = 1.2 s
   auto runUntil = [&](double t_end) {
-    for (int i = 1; 1.2 + 0.01 * i <= t_end + 1e-9; ++i) est.update(1.2 + 0.01 * i);
+    while (1.2 + 0.01 * (tick + 1) <= t_end + 1e-9) est.update(1.2 + 0.01 * ++tick);
   };
   est.update(1.2);
-  runUntil(4.3);  // 0.285
-  EXPECT_TRUE(est.slippery()) << est.coefficient();
-  runUntil(4.5);  // 0.305
-  EXPECT_FALSE(est.slippery()) << est.coefficient();
+  // 0.24 + 0.05 x (t - 3.2), up to one tick's 0.0005 more (the tick in which the hold ends counts whole).
+  constexpr double kOneTick = 0.05 * 0.01;
+  runUntil(4.3);
+  EXPECT_NEAR(est.coefficient(), 0.295, kOneTick + 1e-12);
+  EXPECT_TRUE(est.slippery());
+  runUntil(4.5);
+  EXPECT_NEAR(est.coefficient(), 0.305, kOneTick + 1e-12);
+  EXPECT_FALSE(est.slippery());
 }
 
 TEST(FrictionEstimator, HoldsThenRecoversLinearlyToNominal) {

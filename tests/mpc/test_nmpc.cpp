@@ -275,6 +275,21 @@ TEST(Nmpc, SlippedGroundPlansWithTheSlipWeights) {
   for (int k = 0; k < p.horizon; ++k)
     EXPECT_LT((flagged.solution().forces_world[k] - reweighted.solution().forces_world[k]).norm(), 1e-9) << k;
   EXPECT_GT((flagged.solution().forces_world[0] - quiet.solution().forces_world[0]).norm(), 1.0);
+  // Warm-started updates (the plan shifted in time): the line search's cost and step stay the same too.
+  for (int update = 1; update <= 3; ++update) {
+    p.time += 0.002;
+    slipped.time = p.time;
+    flagged.setProblem(slipped);
+    reweighted.setProblem(p);
+    ASSERT_EQ(flagged.iterate(), MpcStatus::kOk);
+    ASSERT_EQ(reweighted.iterate(), MpcStatus::kOk);
+    const Nmpc::Diagnostics& a = flagged.diagnostics();
+    const Nmpc::Diagnostics& b = reweighted.diagnostics();
+    EXPECT_NEAR(a.cost_before, b.cost_before, 1e-9 * b.cost_before) << update;
+    EXPECT_NEAR(a.cost_after, b.cost_after, 1e-9 * b.cost_after) << update;
+    EXPECT_DOUBLE_EQ(a.alpha, b.alpha) << update;
+    EXPECT_LT((flagged.solution().forces_world[0] - reweighted.solution().forces_world[0]).norm(), 1e-9) << update;
+  }
 }
 
 TEST(Nmpc, WarmStartShiftsTheSolutionInTime) {

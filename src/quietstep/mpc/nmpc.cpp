@@ -83,7 +83,7 @@ struct Nmpc::Impl {
   explicit Impl(NmpcSettings s) : settings(std::move(s)), solver(settings.qp) {}
 
   int N() const { return problem.horizon; }
-  // The cost of this problem: the slip weights once the ground has made a foot slip.
+  // The cost of this problem: the slip weights on ground the friction estimate finds slippery.
   const NmpcWeights& weights() const {
     return problem.params.slipped_ground ? settings.slip_weights : settings.weights;
   }
@@ -374,7 +374,7 @@ NmpcWeights slipWeights() {
 
 void describe(SettingsVisitor& v, NmpcSettings& s) {
   group(v, "weights", s.weights, "of the cost (the paper's form)");
-  group(v, "slip_weights", s.slip_weights, "of the cost once a foot has slipped (friction estimate below the assumed)");
+  group(v, "slip_weights", s.slip_weights, "of the cost on slippery ground (friction estimate below slippery_share of the assumed)");
   v.field("sqp_iterations", s.sqp_iterations, {1, 20}, "SQP iterations per update (1: real-time iteration)");
   v.field("exact_exponential", s.exact_exponential, "orientation update by the exact exponential (else 3rd order)");
 }

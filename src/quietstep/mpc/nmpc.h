@@ -33,12 +33,14 @@ struct NmpcWeights {
 // The QP settings of the SQP step (tolerances as the solver's defaults; see nmpc.cpp for mu0).
 qp::RiccatiIpmSettings nmpcQpSettings();
 
-// The cost on ground that has made a foot slip (SrbParams::slipped_ground): the quiet weights but for
-// the trunk's rotation, in the convex MPC's proportions: roll and pitch error 10 (quiet: 300), yaw 300
-// (100); angular velocity 0.4, 0.4, 9 (1, 1, 1). The quiet weights' firm hold on roll and pitch keeps
-// the trunk steady on good ground, but turning at 1.0-1.2 m/s on an unannounced mu 0.3 floor the NMPC
-// with them fell after a run of slips on every seed while the convex MPCs walked; with these weights
-// after the first slip it walks (docs/experiments.md, E4). The plate of mu 0.1 is crossed with either.
+// The cost on slippery ground (SrbParams::slipped_ground: the friction estimate below slippery_share of
+// the profile's coefficient, estimation/friction_estimator.h): the default weights but for the trunk's
+// rotation, in the convex MPC's proportions: roll and pitch error 10 (default: 300), yaw 300 (100);
+// angular velocity 0.4, 0.4, 9 (1, 1, 1). They are fixed values, not derived from a profile's `weights`:
+// a profile that changes those sets `slip_weights` too. The default weights' firm hold on roll and pitch
+// keeps the trunk steady on good ground, but turning at 1.0-1.2 m/s on an unannounced mu 0.3 floor the
+// NMPC with them fell after a run of slips on every seed while the convex MPCs walked; with these weights
+// once the estimate is that low it walks (docs/experiments.md, E4). The mu 0.1 plate is crossed with either.
 NmpcWeights slipWeights();
 
 struct NmpcSettings {
