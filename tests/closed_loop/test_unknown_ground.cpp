@@ -15,6 +15,8 @@ namespace quietstep::sim {
 namespace {
 
 constexpr double kNominalFriction = 0.4;  // the profile's friction_coefficient (an upper bound)
+// The estimate below this: the ground is slippery and the NMPC plans with its slip weights.
+const double kSlipperyBelow = estimation::FrictionEstimatorSettings{}.slippery_share * kNominalFriction;
 
 RunOptions slipperyFloor(double speed, double yaw_rate, unsigned seed) {
   RunOptions o = test::profileWalk("nmpc", "config/quiet.yaml", speed, 12.0);
@@ -41,7 +43,7 @@ TEST_P(SlipperyFloor, WalksOnAnUnannouncedMu03Floor) {
   EXPECT_LE(s.min_friction_estimate, kNominalFriction);
   // Turning fast, feet slide and the estimate falls into the slippery range (the NMPC's slip weights).
   if (c.speed >= 1.0 && c.yaw_rate != 0.0) {
-    EXPECT_LT(s.min_friction_estimate, estimation::FrictionEstimatorSettings{}.slippery_share * kNominalFriction);
+    EXPECT_LT(s.min_friction_estimate, kSlipperyBelow);
   }
 }
 
@@ -65,9 +67,9 @@ TEST_P(SlipperyPlate, CrossesAnUnannouncedMu01Plate) {
   const experiments::RunSummary s = experiments::runSimulation(o);
   EXPECT_FALSE(s.fell) << s.failure_reason;
   EXPECT_GE(s.slips, 1.0);
-  EXPECT_LT(s.min_friction_estimate, estimation::FrictionEstimatorSettings{}.slippery_share * kNominalFriction);
+  EXPECT_LT(s.min_friction_estimate, kSlipperyBelow);
   EXPECT_LT(s.min_friction_estimate, 2.0 * 0.1);  // within twice the plate's coefficient
-  EXPECT_GT(s.final_x_m, 0.6 * 12.0 * 0.8);  // it did not stall on the plate
+  EXPECT_GT(s.final_x_m, 0.6 * 12.0 * 0.8);       // it did not stall on the plate
 }
 
 INSTANTIATE_TEST_SUITE_P(Eval, SlipperyPlate, ::testing::Values(121u, 122u, 123u));

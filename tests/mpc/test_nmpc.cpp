@@ -254,8 +254,8 @@ TEST(Nmpc, PushesTowardsTheReference) {
   EXPECT_LT(moment.x(), -0.5);
 }
 
-// Once the ground has made a foot slip, the plan is the one of the slip weights: the same
-// problem solved with slipped_ground equals it solved by an NMPC whose weights are the slip weights.
+// On slippery ground the plan is the one of the slip weights: the same problem solved with
+// slipped_ground equals it solved by an NMPC whose weights are the slip weights.
 TEST(Nmpc, SlippedGroundPlansWithTheSlipWeights) {
   MpcProblem p = trotProblem(24, 0.026, 1.0, 11);
   p.x0.rotation = so3::exp(Vec3(0.05, -0.03, 0.0));

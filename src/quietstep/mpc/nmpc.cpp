@@ -83,10 +83,9 @@ struct Nmpc::Impl {
   explicit Impl(NmpcSettings s) : settings(std::move(s)), solver(settings.qp) {}
 
   int N() const { return problem.horizon; }
-  // The cost of this problem: the slip weights on ground the friction estimate finds slippery.
-  const NmpcWeights& weights() const {
-    return problem.params.slipped_ground ? settings.slip_weights : settings.weights;
-  }
+  // The cost of this problem (the slip weights on ground the friction estimate finds slippery) as
+  // the diagonals of the state cost (tangent order) and of the force cost.
+  void costWeights(SrbTangent& W, Vec12& Wf) const;
 
   void shiftIterate();
   void coldStart();
@@ -168,12 +167,16 @@ SrbTangent Nmpc::Impl::stateResidual(int k, const SrbState& s) const {
   return r;
 }
 
-double Nmpc::Impl::cost(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const {
-  const NmpcWeights& w = weights();
-  SrbTangent W;
+void Nmpc::Impl::costWeights(SrbTangent& W, Vec12& Wf) const {
+  const NmpcWeights& w = problem.params.slipped_ground ? settings.slip_weights : settings.weights;
   W << w.position, w.orientation, w.velocity, w.angular_velocity;
-  Vec12 Wf;
   for (Leg leg : kAllLegs) Wf.segment<3>(footBlock(leg)) = w.force;
+}
+
+double Nmpc::Impl::cost(const std::vector<SrbState>& xs, const std::vector<Vec12>& us) const {
+  SrbTangent W;
+  Vec12 Wf;
+  costWeights(W, Wf);
   double c = 0.0;
   for (int k = 1; k <= N(); ++k) c += stateResidual(k, xs[k]).cwiseAbs2().dot(W);
   for (int k = 0; k < N(); ++k) c += (us[k] - f_ref[k]).cwiseAbs2().dot(Wf);
@@ -191,11 +194,9 @@ void Nmpc::Impl::linearise() {
 }
 
 void Nmpc::Impl::buildQp() {
-  const NmpcWeights& w = weights();
   SrbTangent W;
-  W << w.position, w.orientation, w.velocity, w.angular_velocity;
   Vec12 Wf;
-  for (Leg leg : kAllLegs) Wf.segment<3>(footBlock(leg)) = w.force;
+  costWeights(W, Wf);
   const double mu = problem.params.friction_coefficient;
   const double f_max = problem.params.max_normal_force;
 
@@ -374,7 +375,8 @@ NmpcWeights slipWeights() {
 
 void describe(SettingsVisitor& v, NmpcSettings& s) {
   group(v, "weights", s.weights, "of the cost (the paper's form)");
-  group(v, "slip_weights", s.slip_weights, "of the cost on slippery ground (friction estimate below slippery_share of the assumed)");
+  group(v, "slip_weights", s.slip_weights,
+        "of the cost on slippery ground (friction estimate below slippery_share of the assumed)");
   v.field("sqp_iterations", s.sqp_iterations, {1, 20}, "SQP iterations per update (1: real-time iteration)");
   v.field("exact_exponential", s.exact_exponential, "orientation update by the exact exponential (else 3rd order)");
 }
