@@ -124,6 +124,22 @@ TEST(ControllerConfig, EchoReadsBackToTheSameValues) {
   EXPECT_EQ(back.terrain.stair_stance_gains.kd, Vec3(2, 1, 1));
 }
 
+// The slippery-ground keys are read like every other: out of range, the error names the dotted key.
+TEST(ControllerConfig, SlipperyGroundKeysAreRangeChecked) {
+  for (const auto& [yaml, key] :
+       {std::pair{"friction_estimate: {slippery_share: 1.5}", "friction_estimate.slippery_share"},
+        std::pair{"nmpc: {slip_weights: {orientation: [10, -1, 300]}}", "nmpc.slip_weights.orientation[1]"}}) {
+    try {
+      controllerConfigFromYaml(yaml);
+      FAIL() << "expected ConfigError for " << yaml;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+  const ControllerConfig c = controllerConfigFromYaml("friction_estimate: {slippery_share: 1}");
+  EXPECT_EQ(c.friction_estimate.slippery_share, 1.0);
+}
+
 // validate() checks values set in code against the ranges a profile is read with.
 TEST(ControllerConfig, ValidateChecksValuesSetInCode) {
   ControllerConfig c;
