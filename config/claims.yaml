@@ -247,6 +247,17 @@ claims:
     threshold: 0
     at_least: 1.0
     status: open
+  - id: e4-nmpc-boxes-camera
+    source: goal
+    claim: "With the depth camera on during flat walking, the NMPC crosses the boxes in at least 90 % of the trials (issue 15)"
+    experiment: e4-camera
+    where: {terrain.type: boxes}
+    check: count
+    metric: fell
+    op: "=="
+    threshold: 0
+    at_least: 0.9
+    status: open
   - id: e3-nmpc-untold-3.5-radps
     source: goal
     claim: "Not told the floor's friction, the NMPC holds at least 3.5 rad/s on the mu 0.15 floor"

@@ -23,6 +23,8 @@ contact_detection:                      # early touchdown from the measured foot
   late_descent_speed: 0                 # m/s, a foot without ground at its touchdown keeps descending (0: off) [0, 2]
   late_max_depth: 0.05                  # m below the planned touchdown a late foot descends to [0, 0.2]
   late_max_time: 0.08                   # s after its scheduled touchdown a late foot is a stance foot anyway [0, 0.5]
+  stumble_lift: 0                       # m, a swing foot meeting something early in its swing lifts this far above it and retries (0: off) [0, 0.2]
+  stumble_max_retries: 2                # retries per swing [0, 10]
 mpc:                                    # shared by every MPC strategy
   horizon: 20                           # steps [1, 100]
   dt: 0.025                             # s per step; the fixed-rate MPC runs once per step [0.002, 0.1]
@@ -98,6 +100,7 @@ terrain:                                # perception and stairs
     slope_weight: 0.05                  # cost (m) per rad of slope [0, 100]
     edge_weight: 1.5                    # cost per m inside the edge clearance [0, 100]
     edge_clearance: 0.08                # m, edges closer than this cost (<= map.max_edge_distance) [0, 0.5]
+    height_weight: 0                    # cost per m above the lowest steppable cell nearby (flat walking among loose objects; 0 on stairs) [0, 100]
   guide:                                # the stair behaviour (behavior/stair_guide.h)
     approach_distance: 1                # m from the front feet: slow down when a step is this close [0.2, 3]
     approach_speed: 0.35                # m/s while approaching the first step [0.05, 1]

@@ -9,6 +9,7 @@ experiments:
   - {id: e2, sweep: config/experiments/e2-noise.yaml}
   - {id: e3, sweep: config/experiments/e3-slippery-turn.yaml}
   - {id: e4, sweep: config/experiments/e4-terrain.yaml}
+  - {id: e4-camera, sweep: config/experiments/e4-camera.yaml}
   - {id: e4-low-friction, sweep: config/experiments/e4-low-friction.yaml}
   - {id: e5-stairs, sweep: config/experiments/e5-stairs.yaml}
   - {id: e5-course, sweep: config/experiments/e5-course.yaml}

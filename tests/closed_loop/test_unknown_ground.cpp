@@ -74,6 +74,23 @@ TEST_P(SlipperyPlate, CrossesAnUnannouncedMu01Plate) {
 
 INSTANTIATE_TEST_SUITE_P(Eval, SlipperyPlate, ::testing::Values(121u, 122u, 123u));
 
+// Flat walking with the depth camera on (config/quiet-camera.yaml: footholds from the elevation map,
+// nearer the floor than the tops of objects) keeps the quiet profile's flat-ground walk: at 1.0 m/s
+// within 10 % of the command, level. Its touchdowns are harder than without the camera (p95 0.43 m/s
+// on this run, 0.37 on the same run without it), and over E4's terrains it
+// is not yet better than walking blind (docs/experiments.md: boxes 6 of 20, blocks 19 of 20); neither
+// is asserted here.
+TEST(UnknownGround, WithTheDepthCameraOnFlatGroundTheQuietWalkIsKept) {
+  RunOptions o = test::profileWalk("nmpc", "config/quiet-camera.yaml", 1.0, 12.0);
+  o.camera = true;
+  o.seed = 101;
+  const experiments::RunSummary s = experiments::runSimulation(o);
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_NEAR(s.mean_forward_speed_mps, 1.0, 0.1);
+  EXPECT_LT(s.max_abs_roll_rad, 0.1);
+  EXPECT_LT(s.max_abs_pitch_rad, 0.1);
+}
+
 // On grippy flat ground the detector stays silent: the quiet profile keeps its friction
 // coefficient and its Kd 0.5 (a false slip would stiffen the stance legs).
 TEST(UnknownGround, NoSlipIsDetectedOnGrippyGround) {

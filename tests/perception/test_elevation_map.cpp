@@ -781,9 +781,20 @@ FootholdChoice bruteForceFoothold(const ElevationMap& map, double nx, double ny,
   auto inRegion = [&](double x, double y) {
     return !region || std::hypot(x - region->first.x(), y - region->first.y()) <= region->second;
   };
+  double lowest = kInf;  // the lowest steppable cell of the region: the floor of the height term
+  for (int iy = 0; iy < map.cellsPerSide(); ++iy) {
+    for (int ix = 0; ix < map.cellsPerSide(); ++ix) {
+      const Vec3 c = map.cellCenter(ix, iy);
+      const CellView v = map.cell(ix, iy);
+      if (std::hypot(c.x() - nx, c.y() - ny) <= k.search_radius && v.known && v.steppability > 0.0 &&
+          inRegion(c.x(), c.y()))
+        lowest = std::min(lowest, v.height);
+    }
+  }
   auto cost = [&](const CellView& v, double d) {
+    const double above = k.height_weight > 0.0 && lowest < kInf ? std::max(0.0, v.height - lowest) : 0.0;
     return k.distance_weight * d + k.slope_weight * v.slope +
-           k.edge_weight * std::max(0.0, k.edge_clearance - v.edge_distance);
+           k.edge_weight * std::max(0.0, k.edge_clearance - v.edge_distance) + k.height_weight * above;
   };
   FootholdChoice best;
   best.position_world = Vec3(nx, ny, 0.0);
@@ -837,6 +848,7 @@ TEST(FootholdSearch, MatchesAnExhaustiveScorerOnRandomMaps) {
       k.slope_weight = 0.2 * weight(rng);
       k.edge_weight = weight(rng);
       k.edge_clearance = 0.1 * unit(rng);
+      if (trial % 2 == 0) k.height_weight = 5.0 * unit(rng);
       const double nx = pos(rng), ny = pos(rng);
       std::optional<std::pair<Vec3, double>> region;
       if (trial % 3 == 0) {
@@ -939,6 +951,32 @@ TEST(FootholdSearch, TheKinematicRegionIsRespected) {
   EXPECT_EQ(none.score, kInf);
 }
 
+// Flat walking among loose objects: the top of a box is steppable, but with a height weight a landing
+// on the floor nearby wins; without one (the default, for stairs) the foot stays on top.
+TEST(FootholdSearch, AHeightWeightPrefersTheFloorToTheTopOfAnObject) {
+  ElevationMap map;
+  fuseTerrain(map, stepTerrain);
+  map.updateSurface();
+  FootholdSearchSettings k;
+  k.search_radius = 0.2;
+  const double nx = kStepX + 0.08;  // on the raised side, clear of its edge band
+  const FootholdChoice on_top = searchFoothold(map, nx, 0.0, k);
+  ASSERT_TRUE(on_top.steppable);
+  EXPECT_FALSE(on_top.adjusted);
+  EXPECT_NEAR(on_top.position_world.z(), kRise, 1e-15);
+  k.height_weight = 3.0;
+  const FootholdChoice floor = searchFoothold(map, nx, 0.0, k);
+  ASSERT_TRUE(floor.steppable && floor.adjusted);
+  EXPECT_NEAR(floor.position_world.z(), 0.0, 1e-15);
+  EXPECT_LE(floor.position_world.x(), kStepX - map.config().min_edge_distance);
+  EXPECT_LE(std::hypot(floor.position_world.x() - nx, floor.position_world.y()), k.search_radius + 1e-12);
+  // Too far to reach the floor within the radius: the top it is.
+  const FootholdChoice far = searchFoothold(map, kStepX + 0.4, 0.0, k);
+  ASSERT_TRUE(far.steppable);
+  EXPECT_FALSE(far.adjusted);
+  EXPECT_NEAR(far.position_world.z(), kRise, 1e-15);
+}
+
 TEST(FootholdSearch, AnUnknownMapKeepsTheNominal) {
   ElevationMap map;
   const FootholdChoice choice = searchFoothold(map, 0.2, -0.1, FootholdSearchSettings{});
@@ -969,6 +1007,7 @@ TEST(FootholdSearch, ConfigAndInputValidation) {
   expectRejected([](auto& k) { k.slope_weight = std::nan(""); }, "slope_weight");
   expectRejected([](auto& k) { k.edge_weight = -kInf; }, "edge_weight");
   expectRejected([](auto& k) { k.edge_clearance = -0.01; }, "edge_clearance");
+  expectRejected([](auto& k) { k.height_weight = -1.0; }, "height_weight");
   expectRejected([](auto& k) { k.edge_clearance = 0.2; }, "max_edge_distance");  // beyond the map's horizon
   EXPECT_THROW(searchFoothold(map, std::nan(""), 0.0, FootholdSearchSettings{}), std::invalid_argument);
   EXPECT_THROW(searchFoothold(map, 0.0, kInf, FootholdSearchSettings{}), std::invalid_argument);

@@ -154,6 +154,78 @@ TEST(FootstepPlannerLate, ALateFootIsAStanceFootAfterLateMaxTime) {
   EXPECT_FALSE(on_schedule.lateContact(Leg::FL));
 }
 
+// Stumble: a force early in the swing (the foot met the side or the top of something) restarts the
+// swing where the foot is; it rises over the point it met before it moves on, and still lands on its
+// touchdown on schedule. At most stumble_max_retries times per swing; off with stumble_lift 0 (the
+// embedded default: EarlyTouchdownBecomesStanceOnlyLateInTheSwing).
+TEST(FootstepPlannerStumble, AFootThatMeetsSomethingEarlyLiftsAndRetries) {
+  ContactDetectionSettings detection;
+  detection.stumble_lift = 0.05;
+  detection.stumble_max_retries = 1;
+  FootstepPlanner planner(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds(), detection);
+  // The same planner without the reflex, fed no forces: the touchdowns it plans are the reference.
+  FootstepPlanner plain(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds());
+  auto feet = nominalFeet();
+  planner.reset(0.0, feet);
+  plain.reset(0.0, feet);
+  const int fl = legIndex(Leg::FL);  // swings over [0, 0.25)
+  for (double t : {0.001, 0.05}) {
+    planner.update(t, feet, Vec4::Zero(), movingBody(0.5));
+    plain.update(t, feet, Vec4::Zero(), movingBody(0.5));
+  }
+  // At 20 % of its swing the foot is stopped 3 cm up against an object and feels 40 N.
+  Vec3 met = planner.target(Leg::FL).position_world;
+  met.z() = 0.05;
+  feet[fl] = met;
+  Vec4 force = Vec4::Zero();
+  force[fl] = 40.0;
+  planner.update(0.05, feet, force, movingBody(0.5));
+  EXPECT_FALSE(planner.target(Leg::FL).stance);  // not a touchdown: a stumble
+  EXPECT_LT((planner.target(Leg::FL).position_world - met).norm(), 1e-9);  // the retry starts where it is
+  EXPECT_LT(planner.target(Leg::FL).velocity_world.norm(), 1e-9);
+  // While it rises x and y hold; then it passes over the point it met, 5 cm plus the trunk ceiling's
+  // 3 cm minimum clearance above it (the apex is capped 0.18 m below the hips at 0.3 m).
+  feet[fl] = met;
+  planner.update(0.06, feet, Vec4::Zero(), movingBody(0.5));
+  EXPECT_GT(planner.target(Leg::FL).position_world.z(), met.z());
+  EXPECT_NEAR((planner.target(Leg::FL).position_world - met).head<2>().norm(), 0.0, 1e-9);
+  const double left = 0.25 - 0.05, apex_time = 0.05 + 0.35 * left;
+  planner.update(apex_time, feet, Vec4::Zero(), movingBody(0.5));
+  EXPECT_NEAR(planner.target(Leg::FL).position_world.z(), met.z() + 0.05 + 0.03, 1e-9);
+  // A second stumble in the same swing is beyond stumble_max_retries: the swing goes on.
+  const Vec3 before = planner.target(Leg::FL).position_world;
+  planner.update(apex_time, feet, force, movingBody(0.5));
+  EXPECT_LT((planner.target(Leg::FL).position_world - before).norm(), 1e-9);
+  // It reaches its touchdown, the one planned without the stumble, at the scheduled time.
+  planner.update(0.2499, feet, Vec4::Zero(), movingBody(0.5));
+  plain.update(0.2499, feet, Vec4::Zero(), movingBody(0.5));
+  EXPECT_LT((planner.target(Leg::FL).position_world - planner.target(Leg::FL).touchdown_world).norm(), 1e-4);
+  EXPECT_LT((planner.target(Leg::FL).touchdown_world - plain.target(Leg::FL).touchdown_world).norm(), 1e-12);
+  // In the second half of the swing a force is a touchdown, as without the stumble reflex.
+  planner.update(0.30, feet, Vec4::Zero(), movingBody(0.5));  // RR and FL in stance, FR and RL swing
+  planner.update(0.40, feet, force, movingBody(0.5));
+  EXPECT_TRUE(planner.target(Leg::FL).stance);
+}
+
+// A stumble re-plans only the leg that met something, and never while halting (the feet stay put).
+TEST(FootstepPlannerStumble, AHaltDoesNotRetry) {
+  ContactDetectionSettings detection;
+  detection.stumble_lift = 0.05;
+  FootstepPlanner planner(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds(), detection);
+  auto feet = nominalFeet();
+  planner.reset(0.0, feet);
+  planner.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
+  planner.update(0.10, feet, Vec4::Zero(), movingBody(0.0));
+  const Vec3 rr_before = planner.target(Leg::RR).position_world;
+  planner.requestHalt();
+  Vec4 force = Vec4::Zero();
+  force[legIndex(Leg::FL)] = 40.0;
+  const Vec3 fl_expected = planner.target(Leg::FL).position_world;
+  planner.update(0.10, feet, force, movingBody(0.0));
+  EXPECT_LT((planner.target(Leg::FL).position_world - fl_expected).norm(), 1e-9);
+  EXPECT_LT((planner.target(Leg::RR).position_world - rr_before).norm(), 1e-9);
+}
+
 // A stop request: feet down stay down, the swinging pair lands and stays; halted once all are down,
 // and the MPC horizon sees every foot in stance from its touchdown on.
 TEST_F(FootstepPlannerTest, HaltPlantsEveryFootAndStopsTheGait) {

@@ -50,6 +50,7 @@ void validate(const FootholdSearchSettings& c) {
   requireNonNegative("FootholdSearchSettings.slope_weight", c.slope_weight);
   requireNonNegative("FootholdSearchSettings.edge_weight", c.edge_weight);
   requireNonNegative("FootholdSearchSettings.edge_clearance", c.edge_clearance);
+  requireNonNegative("FootholdSearchSettings.height_weight", c.height_weight);
 }
 
 FootholdChoice searchFoothold(const ElevationMap& map, double nominal_x, double nominal_y,
@@ -73,9 +74,40 @@ FootholdChoice searchFoothold(const ElevationMap& map, double nominal_x, double 
     const double dx = x - region->first.x(), dy = y - region->first.y();
     return dx * dx + dy * dy <= region->second * region->second;
   };
+  const double res = map.config().resolution;
+  const int n = map.cellsPerSide();
+  const Vec3 first_centre = map.cellCenter(0, 0);
+  const double r = config.search_radius;
+  int ix0 = 0, ix1 = 0, iy0 = 0, iy1 = 0;
+  indexRange(nominal_x - r, nominal_x + r, first_centre.x() - 0.5 * res, res, n, ix0, ix1);
+  indexRange(nominal_y - r, nominal_y + r, first_centre.y() - 0.5 * res, res, n, iy0, iy1);
+  // Calls visit(centre, cell, distance) for every known cell whose centre is in the search disc.
+  auto forEachKnownCell = [&](auto&& visit) {
+    for (int iy = iy0; iy <= iy1; ++iy) {
+      for (int ix = ix0; ix <= ix1; ++ix) {
+        const Vec3 centre = map.cellCenter(ix, iy);
+        const double dx = centre.x() - nominal_x, dy = centre.y() - nominal_y;
+        if (dx * dx + dy * dy > r * r) continue;
+        const CellView v = map.cell(ix, iy);
+        if (v.known) visit(centre, v, std::sqrt(dx * dx + dy * dy));
+      }
+    }
+  };
+  auto steppableInRegion = [&](const Vec3& centre, const CellView& v) {
+    return v.steppability > 0.0 && inRegion(centre.x(), centre.y());
+  };
+
+  // The floor of the height term: the lowest steppable cell of the region (a first pass, only when used).
+  double lowest_steppable = kInfinity;
+  if (config.height_weight > 0.0) {
+    forEachKnownCell([&](const Vec3& centre, const CellView& v, double) {
+      if (steppableInRegion(centre, v)) lowest_steppable = std::min(lowest_steppable, v.height);
+    });
+  }
   auto cost = [&](const CellView& v, double distance) {
+    const double above = lowest_steppable < kInfinity ? std::max(0.0, v.height - lowest_steppable) : 0.0;
     return config.distance_weight * distance + config.slope_weight * v.slope +
-           config.edge_weight * std::max(0.0, config.edge_clearance - v.edge_distance);
+           config.edge_weight * std::max(0.0, config.edge_clearance - v.edge_distance) + config.height_weight * above;
   };
 
   // The nominal point competes first, with distance 0; a cell must be strictly better to move the foot.
@@ -90,34 +122,18 @@ FootholdChoice searchFoothold(const ElevationMap& map, double nominal_x, double 
   }
   Vec3 best_position = Vec3::Zero(), best_normal = Vec3::UnitZ();
   double nearest_known_distance = kInfinity, nearest_known_height = 0.0;
-
-  const double res = map.config().resolution;
-  const int n = map.cellsPerSide();
-  const Vec3 first_centre = map.cellCenter(0, 0);
-  const double r = config.search_radius;
-  int ix0 = 0, ix1 = 0, iy0 = 0, iy1 = 0;
-  indexRange(nominal_x - r, nominal_x + r, first_centre.x() - 0.5 * res, res, n, ix0, ix1);
-  indexRange(nominal_y - r, nominal_y + r, first_centre.y() - 0.5 * res, res, n, iy0, iy1);
-  for (int iy = iy0; iy <= iy1; ++iy) {
-    for (int ix = ix0; ix <= ix1; ++ix) {
-      const Vec3 centre = map.cellCenter(ix, iy);
-      const double dx = centre.x() - nominal_x, dy = centre.y() - nominal_y;
-      if (dx * dx + dy * dy > r * r) continue;
-      const CellView v = map.cell(ix, iy);
-      if (!v.known) continue;
-      known = true;
-      const double distance = std::sqrt(dx * dx + dy * dy);
-      if (distance < nearest_known_distance) nearest_known_distance = distance, nearest_known_height = v.height;
-      if (v.steppability <= 0.0 || !inRegion(centre.x(), centre.y())) continue;
-      const double c = cost(v, distance);
-      if (c < best_cost) {
-        best_cost = c;
-        best_is_nominal = false;
-        best_position = centre;  // its z is the cell height
-        best_normal = v.normal;
-      }
+  forEachKnownCell([&](const Vec3& centre, const CellView& v, double distance) {
+    known = true;
+    if (distance < nearest_known_distance) nearest_known_distance = distance, nearest_known_height = v.height;
+    if (!steppableInRegion(centre, v)) return;
+    const double c = cost(v, distance);
+    if (c < best_cost) {
+      best_cost = c;
+      best_is_nominal = false;
+      best_position = centre;  // its z is the cell height
+      best_normal = v.normal;
     }
-  }
+  });
 
   FootholdChoice choice;
   choice.known = known;
@@ -210,6 +226,8 @@ void describe(SettingsVisitor& v, FootholdSearchSettings& s) {
   v.field("slope_weight", s.slope_weight, {0.0, 100.0}, "cost (m) per rad of slope");
   v.field("edge_weight", s.edge_weight, {0.0, 100.0}, "cost per m inside the edge clearance");
   v.field("edge_clearance", s.edge_clearance, {0.0, 0.5}, "m, edges closer than this cost (<= map.max_edge_distance)");
+  v.field("height_weight", s.height_weight, {0.0, 100.0},
+          "cost per m above the lowest steppable cell nearby (flat walking among loose objects; 0 on stairs)");
 }
 
 }  // namespace quietstep::perception

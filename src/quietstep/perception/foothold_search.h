@@ -5,11 +5,15 @@
 // searchFoothold() looks at the map cells whose centres lie within search_radius of the nominal foothold
 // (and inside the optional kinematic disc) and picks the lowest cost
 //   cost = distance_weight * |xy - nominal| + slope_weight * slope + edge_weight * max(0, edge_clearance - d_edge)
+//          + height_weight * (height - lowest steppable height in the region)
 // among the steppable ones (ElevationMap::steppability > 0, which already excludes edges, the band of
 // min_edge_distance around them, steep and rough cells). The nominal point itself competes with distance 0
 // when its own cell is steppable, so on good ground the foot is not moved. Costs are in metres of
 // displacement: with the defaults a 0.1 rad slope is worth moving 5 mm, and each centimetre inside the
-// 8 cm clearance band around an edge is worth moving 1.5 cm away from it.
+// 8 cm clearance band around an edge is worth moving 1.5 cm away from it. The height term (0 by default, so
+// that a stair is stepped onto) is for flat walking among loose objects: the top of a box is flat and
+// steppable, but it slides or tips under a foot, so with height_weight 3 a landing 5 cm above the floor
+// around it is worth moving 15 cm to reach the floor.
 //
 // Allocation-free and O(cells in the search disc): about 80 cells at 2 cm and 10 cm radius.
 #include <optional>
@@ -27,6 +31,7 @@ struct FootholdSearchSettings {  // validated by validate() and by every searchF
   double slope_weight = 0.05;    // m per rad of slope, >= 0
   double edge_weight = 1.5;      // per m inside the clearance band, >= 0
   double edge_clearance = 0.08;  // m, edges closer than this cost; <= the map's max_edge_distance
+  double height_weight = 0.0;    // per m above the lowest steppable cell of the region, >= 0
 };
 
 // Throws std::invalid_argument naming the first bad field.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 namespace quietstep::planning {
@@ -46,6 +47,7 @@ void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_wor
     late_contact_[l] = false;
     held_[l] = false;
     back_to_liftoff_[l] = false;
+    retries_[l] = 0;
     ground_height_[l] = planned_ground_[l] = feet_world[l].z() - foot_radius_;
   }
   halting_ = false;
@@ -100,6 +102,7 @@ void FootstepPlanner::enterStance(Leg leg, double progress, const Vec3& foot_wor
   }
   swings_[l].reset();
   back_to_liftoff_[l] = false;
+  retries_[l] = 0;
   target.stance = true;
   target.stance_progress = progress;
   target.swing_progress = 0.0;
@@ -141,6 +144,32 @@ void FootstepPlanner::descendLate(Leg leg, double tg) {
   target.acceleration_world.setZero();
 }
 
+// A swinging foot that feels the force of a contact before the second half of its swing (where a contact
+// is a touchdown), within its retries, and not while halting (a halt keeps the feet where they are).
+bool FootstepPlanner::stumbled(Leg leg, double tg, double foot_force) const {
+  const int l = legIndex(leg);
+  return detection_.enabled && detection_.stumble_lift > 0.0 && !halting_ && swings_[l].has_value() &&
+         retries_[l] < detection_.stumble_max_retries && foot_force >= detection_.force_threshold &&
+         gait_.swingProgress(leg, tg) < detection_.min_swing_progress;
+}
+
+// Lift and retry: the swing restarts where the foot is, for the time left to its scheduled touchdown;
+// its apex clears the stumble point by stumble_lift (above which the swing's own apex height is added),
+// and x, y wait while the foot rises, so it goes up before it goes on.
+void FootstepPlanner::retrySwing(Leg leg, double t, double tg, const Vec3& foot_world) {
+  constexpr double kMinRetryTime = 0.05;  // s: a retry shorter than this would jerk the leg
+  const int l = legIndex(leg);
+  const double left = std::max(gait_.timeToTouchdown(leg, tg), kMinRetryTime);
+  SwingSettings retry = swing_params_;
+  retry.step_up_delay = std::max(retry.step_up_delay, 0.5 * retry.lift_fraction);
+  const Vec3 touchdown = swings_[l]->touchdown();
+  swings_[l].emplace(foot_world, touchdown, left, retry);
+  stumble_clearance_[l] = foot_world.z() + detection_.stumble_lift;
+  swings_[l]->setClearance(stumble_clearance_[l]);
+  liftoff_time_[l] = t;
+  ++retries_[l];
+}
+
 // A foot that met a riser or slid off a nosing is not on the ground it was aimed at: when its sole is
 // more than a level's height (3 cm) off the planned ground, the map's height where it is says where it
 // stands. Otherwise the plan stands: near an edge the map's cells mix the two levels (E5 variants).
@@ -177,6 +206,7 @@ void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_wo
       held_[l] = halting_;
       continue;
     }
+    if (stumbled(leg, tg, foot_force[l])) retrySwing(leg, t, tg, feet_world[l]);
     updateSwing(leg, t, tg, feet_world, in, body.pitch);
   }
 }
@@ -202,12 +232,19 @@ void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array
   if (!swings_[l]) {  // lift-off: start a swing from where the foot is
     swings_[l].emplace(feet_world[l], touchdown, gait_.swingTime(), swing_params_);
     liftoff_time_[l] = t - progress * gait_.swingTime();
+    retries_[l] = 0;
   }
   swings_[l]->setTouchdown(touchdown);
-  if (terrain_ != nullptr && !frozen) {
+  const bool retried = retries_[l] > 0;
+  if ((terrain_ != nullptr || retried) && !frozen) {
+    // On terrain the apex clears the ground on the way; a retried swing clears what it met. Either way
+    // it stays below the hip by the folded leg.
     const Vec3 down(0.0, 0.0, foot_radius_);
-    swings_[l]->setClearance(terrain_->highestGroundBetween(swings_[l]->liftoff() - down, touchdown - down) +
-                             foot_radius_);
+    double clearance = terrain_ != nullptr
+                           ? terrain_->highestGroundBetween(swings_[l]->liftoff() - down, touchdown - down) + foot_radius_
+                           : -std::numeric_limits<double>::infinity();
+    if (retried) clearance = std::max(clearance, stumble_clearance_[l]);
+    swings_[l]->setClearance(clearance);
     const double hip_z = in.position_world.z() - footholds_.nominal(leg).x() * std::sin(body_pitch);
     swings_[l]->setCeiling(hip_z - kMinHipToFoot, kMinClearance);
   }
@@ -294,6 +331,9 @@ void describe(SettingsVisitor& v, ContactDetectionSettings& s) {
           "m/s, a foot without ground at its touchdown keeps descending (0: off)");
   v.field("late_max_depth", s.late_max_depth, {0.0, 0.2}, "m below the planned touchdown a late foot descends to");
   v.field("late_max_time", s.late_max_time, {0.0, 0.5}, "s after its scheduled touchdown a late foot is a stance foot anyway");
+  v.field("stumble_lift", s.stumble_lift, {0.0, 0.2},
+          "m, a swing foot meeting something early in its swing lifts this far above it and retries (0: off)");
+  v.field("stumble_max_retries", s.stumble_max_retries, {0, 10}, "retries per swing");
 }
 
 }  // namespace quietstep::planning

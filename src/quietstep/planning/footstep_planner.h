@@ -56,6 +56,9 @@ struct BodyMotion {
 // pitched by a pull, ground lower than planned) stays a swing foot and keeps descending slowly
 // below its touchdown, for at most late_max_time, instead of being counted on as a support that
 // is not there (the MPC and the WBIC would plan its share of the weight onto air).
+// Stumble: a swing foot that meets something early in its swing (the side or the top of an object
+// it did not know about) lifts and retries: its swing restarts from where it is, over the height
+// it met plus stumble_lift, with x and y held while it rises, to the same touchdown on schedule.
 struct ContactDetectionSettings {
   bool enabled = true;
   double force_threshold = 20.0;    // N of measured foot force
@@ -63,6 +66,8 @@ struct ContactDetectionSettings {
   double late_descent_speed = 0.0;  // m/s below the touchdown; 0: a late foot enters stance on schedule
   double late_max_depth = 0.05;     // m below the planned touchdown
   double late_max_time = 0.08;      // s after the scheduled touchdown: then it is a stance foot anyway
+  double stumble_lift = 0.0;        // m above the point of a stumble the retried swing clears; 0: off
+  int stumble_max_retries = 2;      // per swing
 };
 void describe(SettingsVisitor& v, ContactDetectionSettings& s);
 
@@ -116,6 +121,8 @@ class FootstepPlanner {
   bool touchedDownEarly(Leg leg, double tg, double foot_force) const;
   double sinceScheduledTouchdown(Leg leg, double tg) const;
   bool stillLate(Leg leg, double tg, double foot_force) const;
+  bool stumbled(Leg leg, double tg, double foot_force) const;
+  void retrySwing(Leg leg, double t, double tg, const Vec3& foot_world);
   void descendLate(Leg leg, double tg);
   double groundUnder(const Vec3& foot_world, double planned) const;
 
@@ -133,6 +140,8 @@ class FootstepPlanner {
   std::array<double, kNumLegs> liftoff_time_{};
   std::array<double, kNumLegs> ground_height_{};
   std::array<double, kNumLegs> planned_ground_{};  // of the swing's touchdown
+  std::array<int, kNumLegs> retries_{};            // stumbles of the current swing
+  std::array<double, kNumLegs> stumble_clearance_{};  // foot-centre height a retried swing clears
   const FootholdTerrain* terrain_ = nullptr;
   bool halting_ = false;
   std::array<bool, kNumLegs> held_{};             // halting: this foot is down and stays down

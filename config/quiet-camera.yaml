@@ -1,0 +1,31 @@
+# The quiet profile with the depth camera on for flat walking (config/quiet.yaml otherwise). Depth
+# frames build the elevation map; footholds move to steppable ground away from edges, swing feet
+# clear what lies between lift-off and touchdown, and a landing is worth moving (up to the search
+# radius) to stay on the floor rather than on top of an object, which may slide or tip
+# (terrain.foothold_search.height_weight). No stair behaviour: config/stairs.yaml has it.
+# From the quiet profile:
+# Slow stepping: trot with 0.286 s swing (24 MPC steps of 0.026 s, as the paper's hardware
+# set-up); 65 % of the swing on the descent; joint Kd 0.5 on every joint (a higher Kd made
+# more motor noise on the robot). Keys not named here keep the embedded defaults
+# (config/cmpc.yaml lists them).
+gait:
+  type: trot
+  swing_time: 0.286
+  stance_time: 0.286
+swing:
+  apex_height: 0.08
+  lift_fraction: 0.35
+mpc:
+  horizon: 24
+  dt: 0.026
+  # Lock-step latency model: a solution is used from the tick after the one that
+  # started it (a real-time MPC thread finishing within one 2 ms tick).
+  latency: 0.002
+stance_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
+swing_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
+# A foot that has not met the ground at its scheduled touchdown keeps descending at 0.3 m/s (up to
+# 5 cm, 80 ms) instead of being counted on as a support (planning/footstep_planner.h).
+contact_detection: {late_descent_speed: 0.3}
+terrain:
+  perception: true
+  foothold_search: {height_weight: 3}
