@@ -257,6 +257,7 @@ claims:
     op: "=="
     threshold: 0
     at_least: 0.9
+    # 6 of 20 in the report of dae328c (4 of 20 blind; blocks 19 of 20 with the camera, 20 of 20 blind)
     status: open
   - id: e3-nmpc-untold-3.5-radps
     source: goal
