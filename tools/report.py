@@ -196,9 +196,9 @@ def block_e4(report):
     lines = []
     for c in ["cmpc-fixed", "cmpc-fast", "nmpc"]:
         lines.append([c] + ["{} / {}".format(*counts.get((c, t), (0, 0))) for t in terrains])
+    # The NMPC with the depth camera on (config/quiet-camera.yaml); that sweep has no plate.
     seeing = survivors(rows(report, "e4-camera"), lambda r: r["terrain.type"])
-    if seeing:  # the NMPC with the depth camera on (config/quiet-camera.yaml); no plate in that sweep
-        lines.append(["nmpc, depth camera"] + ["{} / {}".format(*seeing[t]) if t in seeing else "–" for t in terrains])
+    lines.append(["nmpc, depth camera"] + ["{} / {}".format(*seeing[t]) if t in seeing else "–" for t in terrains])
     return table(["controller"] + terrains, lines)
 
 

@@ -954,8 +954,10 @@ TEST(FootholdSearch, TheKinematicRegionIsRespected) {
 // Flat walking among loose objects: the top of a box is steppable, but with a height weight a landing
 // on the floor nearby wins; without one (the default, for stairs) the foot stays on top.
 TEST(FootholdSearch, AHeightWeightPrefersTheFloorToTheTopOfAnObject) {
+  // The whole scene 0.2 m up: the term counts the height above the lowest steppable cell, not above z = 0.
+  constexpr double kFloor = 0.2;
   ElevationMap map;
-  fuseTerrain(map, stepTerrain);
+  fuseTerrain(map, [](double x, double y) { return std::optional<double>(*stepTerrain(x, y) + kFloor); });
   map.updateSurface();
   FootholdSearchSettings k;
   k.search_radius = 0.2;
@@ -963,18 +965,18 @@ TEST(FootholdSearch, AHeightWeightPrefersTheFloorToTheTopOfAnObject) {
   const FootholdChoice on_top = searchFoothold(map, nx, 0.0, k);
   ASSERT_TRUE(on_top.steppable);
   EXPECT_FALSE(on_top.adjusted);
-  EXPECT_NEAR(on_top.position_world.z(), kRise, 1e-15);
+  EXPECT_NEAR(on_top.position_world.z(), kFloor + kRise, 1e-12);
   k.height_weight = 3.0;
   const FootholdChoice floor = searchFoothold(map, nx, 0.0, k);
   ASSERT_TRUE(floor.steppable && floor.adjusted);
-  EXPECT_NEAR(floor.position_world.z(), 0.0, 1e-15);
+  EXPECT_NEAR(floor.position_world.z(), kFloor, 1e-12);
   EXPECT_LE(floor.position_world.x(), kStepX - map.config().min_edge_distance);
   EXPECT_LE(std::hypot(floor.position_world.x() - nx, floor.position_world.y()), k.search_radius + 1e-12);
   // Too far to reach the floor within the radius: the top it is.
   const FootholdChoice far = searchFoothold(map, kStepX + 0.4, 0.0, k);
   ASSERT_TRUE(far.steppable);
   EXPECT_FALSE(far.adjusted);
-  EXPECT_NEAR(far.position_world.z(), kRise, 1e-15);
+  EXPECT_NEAR(far.position_world.z(), kFloor + kRise, 1e-12);
 }
 
 TEST(FootholdSearch, AnUnknownMapKeepsTheNominal) {

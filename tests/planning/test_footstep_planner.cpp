@@ -156,74 +156,104 @@ TEST(FootstepPlannerLate, ALateFootIsAStanceFootAfterLateMaxTime) {
 
 // Stumble: a force early in the swing (the foot met the side or the top of something) restarts the
 // swing where the foot is; it rises over the point it met before it moves on, and still lands on its
-// touchdown on schedule. At most stumble_max_retries times per swing; off with stumble_lift 0 (the
-// embedded default: EarlyTouchdownBecomesStanceOnlyLateInTheSwing).
+// touchdown on schedule. One contact is one stumble (a foot still pressed against the object does not
+// retry again); at most stumble_max_retries per swing, counted afresh in the next swing; off with
+// stumble_lift 0 (the embedded default: EarlyTouchdownBecomesStanceOnlyLateInTheSwing).
 TEST(FootstepPlannerStumble, AFootThatMeetsSomethingEarlyLiftsAndRetries) {
   ContactDetectionSettings detection;
   detection.stumble_lift = 0.05;
-  detection.stumble_max_retries = 1;
+  detection.stumble_max_retries = 2;
   FootstepPlanner planner(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds(), detection);
   // The same planner without the reflex, fed no forces: the touchdowns it plans are the reference.
   FootstepPlanner plain(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds());
   auto feet = nominalFeet();
   planner.reset(0.0, feet);
   plain.reset(0.0, feet);
-  const int fl = legIndex(Leg::FL);  // swings over [0, 0.25)
+  const int fl = legIndex(Leg::FL);  // swings over [0, 0.25) and [0.5, 0.75)
   for (double t : {0.001, 0.05}) {
     planner.update(t, feet, Vec4::Zero(), movingBody(0.5));
     plain.update(t, feet, Vec4::Zero(), movingBody(0.5));
   }
+  Vec4 force = Vec4::Zero();
+  force[fl] = 40.0;
+  // The position the planner would command at t with no force: a force that changes nothing leaves it.
+  auto unforced = [&](double t) {
+    FootstepPlanner copy = planner;
+    copy.update(t, feet, Vec4::Zero(), movingBody(0.5));
+    return copy.target(Leg::FL).position_world;
+  };
   // At 20 % of its swing the foot is stopped 3 cm up against an object and feels 40 N.
   Vec3 met = planner.target(Leg::FL).position_world;
   met.z() = 0.05;
   feet[fl] = met;
-  Vec4 force = Vec4::Zero();
-  force[fl] = 40.0;
   planner.update(0.05, feet, force, movingBody(0.5));
   EXPECT_FALSE(planner.target(Leg::FL).stance);  // not a touchdown: a stumble
   EXPECT_LT((planner.target(Leg::FL).position_world - met).norm(), 1e-9);  // the retry starts where it is
   EXPECT_LT(planner.target(Leg::FL).velocity_world.norm(), 1e-9);
+  // Still pressed against the object on the next tick: the same stumble, no new retry.
+  const Vec3 rising = unforced(0.052);
+  planner.update(0.052, feet, force, movingBody(0.5));
+  EXPECT_LT((planner.target(Leg::FL).position_world - rising).norm(), 1e-12);
+  EXPECT_GT(rising.z(), met.z());
   // While it rises x and y hold; then it passes over the point it met, 5 cm plus the trunk ceiling's
   // 3 cm minimum clearance above it (the apex is capped 0.18 m below the hips at 0.3 m).
-  feet[fl] = met;
   planner.update(0.06, feet, Vec4::Zero(), movingBody(0.5));
   EXPECT_GT(planner.target(Leg::FL).position_world.z(), met.z());
   EXPECT_NEAR((planner.target(Leg::FL).position_world - met).head<2>().norm(), 0.0, 1e-9);
   const double left = 0.25 - 0.05, apex_time = 0.05 + 0.35 * left;
   planner.update(apex_time, feet, Vec4::Zero(), movingBody(0.5));
   EXPECT_NEAR(planner.target(Leg::FL).position_world.z(), met.z() + 0.05 + 0.03, 1e-9);
-  // A second stumble in the same swing is beyond stumble_max_retries: the swing goes on.
-  const Vec3 before = planner.target(Leg::FL).position_world;
-  planner.update(apex_time, feet, force, movingBody(0.5));
-  EXPECT_LT((planner.target(Leg::FL).position_world - before).norm(), 1e-9);
+  // A new contact (the force had dropped) is a second stumble: a retry from where the foot is now ...
+  feet[fl] = planner.target(Leg::FL).position_world;
+  planner.update(apex_time + 0.001, feet, force, movingBody(0.5));
+  EXPECT_LT((planner.target(Leg::FL).position_world - feet[fl]).norm(), 1e-9);
+  // ... and a third is beyond stumble_max_retries: the swing goes on.
+  planner.update(apex_time + 0.002, feet, Vec4::Zero(), movingBody(0.5));
+  const Vec3 going_on = unforced(apex_time + 0.003);
+  planner.update(apex_time + 0.003, feet, force, movingBody(0.5));
+  EXPECT_LT((planner.target(Leg::FL).position_world - going_on).norm(), 1e-12);
   // It reaches its touchdown, the one planned without the stumble, at the scheduled time.
   planner.update(0.2499, feet, Vec4::Zero(), movingBody(0.5));
   plain.update(0.2499, feet, Vec4::Zero(), movingBody(0.5));
   EXPECT_LT((planner.target(Leg::FL).position_world - planner.target(Leg::FL).touchdown_world).norm(), 1e-4);
   EXPECT_LT((planner.target(Leg::FL).touchdown_world - plain.target(Leg::FL).touchdown_world).norm(), 1e-12);
-  // In the second half of the swing a force is a touchdown, as without the stumble reflex.
-  planner.update(0.30, feet, Vec4::Zero(), movingBody(0.5));  // RR and FL in stance, FR and RL swing
-  planner.update(0.40, feet, force, movingBody(0.5));
+  // The next swing has its retries again ...
+  feet = nominalFeet();
+  for (double t : {0.30, 0.51, 0.515}) planner.update(t, feet, Vec4::Zero(), movingBody(0.5));
+  feet[fl] = planner.target(Leg::FL).position_world + Vec3(0.0, 0.0, 0.01);
+  planner.update(0.52, feet, force, movingBody(0.5));
+  EXPECT_FALSE(planner.target(Leg::FL).stance);
+  EXPECT_LT((planner.target(Leg::FL).position_world - feet[fl]).norm(), 1e-9);
+  // ... and in its second half a force is a touchdown, as without the stumble reflex.
+  planner.update(0.53, feet, Vec4::Zero(), movingBody(0.5));
+  planner.update(0.65, feet, force, movingBody(0.5));
   EXPECT_TRUE(planner.target(Leg::FL).stance);
+  EXPECT_TRUE(planner.earlyContact(Leg::FL));
 }
 
-// A stumble re-plans only the leg that met something, and never while halting (the feet stay put).
-TEST(FootstepPlannerStumble, AHaltDoesNotRetry) {
+// A halt early in a retried swing puts the foot back where the swing lifted off, not at the stumble
+// point the retry started from; while halting a force is never a stumble.
+TEST(FootstepPlannerStumble, AHaltAfterARetryLandsTheFootWhereItLiftedOff) {
   ContactDetectionSettings detection;
   detection.stumble_lift = 0.05;
   FootstepPlanner planner(gait::GaitSchedule::trot(0.25, 0.25), planning::SwingSettings{}, footholds(), detection);
   auto feet = nominalFeet();
+  const Vec3 liftoff = feet[legIndex(Leg::FL)];
   planner.reset(0.0, feet);
-  planner.update(0.001, feet, Vec4::Zero(), movingBody(0.0));
-  planner.update(0.10, feet, Vec4::Zero(), movingBody(0.0));
-  const Vec3 rr_before = planner.target(Leg::RR).position_world;
-  planner.requestHalt();
+  planner.update(0.001, feet, Vec4::Zero(), movingBody(0.5));
+  planner.update(0.01, feet, Vec4::Zero(), movingBody(0.5));
   Vec4 force = Vec4::Zero();
   force[legIndex(Leg::FL)] = 40.0;
-  const Vec3 fl_expected = planner.target(Leg::FL).position_world;
-  planner.update(0.10, feet, force, movingBody(0.0));
-  EXPECT_LT((planner.target(Leg::FL).position_world - fl_expected).norm(), 1e-9);
-  EXPECT_LT((planner.target(Leg::RR).position_world - rr_before).norm(), 1e-9);
+  feet[legIndex(Leg::FL)] = liftoff + Vec3(0.01, 0.0, 0.03);  // met something 3 cm up
+  planner.update(0.02, feet, force, movingBody(0.5));
+  EXPECT_LT((planner.target(Leg::FL).position_world - feet[legIndex(Leg::FL)]).norm(), 1e-9);  // retried
+  planner.requestHalt();  // at 12 % of the swing: back to where it lifted off
+  planner.update(0.03, feet, Vec4::Zero(), movingBody(0.5));
+  EXPECT_LT((planner.target(Leg::FL).touchdown_world - liftoff).norm(), 1e-12);
+  FootstepPlanner copy = planner;
+  copy.update(0.04, feet, Vec4::Zero(), movingBody(0.5));
+  planner.update(0.04, feet, force, movingBody(0.5));
+  EXPECT_LT((planner.target(Leg::FL).position_world - copy.target(Leg::FL).position_world).norm(), 1e-12);
 }
 
 // A stop request: feet down stay down, the swinging pair lands and stays; halted once all are down,

@@ -13,7 +13,8 @@
 // 8 cm clearance band around an edge is worth moving 1.5 cm away from it. The height term (0 by default, so
 // that a stair is stepped onto) is for flat walking among loose objects: the top of a box is flat and
 // steppable, but it slides or tips under a foot, so with height_weight 3 a landing 5 cm above the floor
-// around it is worth moving 15 cm to reach the floor.
+// around it is worth moving 15 cm to reach the floor. The floor is the lowest steppable cell of the
+// region: one low outlier cell moves it, and on a slope the term pulls landings downhill.
 //
 // Allocation-free and O(cells in the search disc): about 80 cells at 2 cm and 10 cm radius.
 #include <optional>

@@ -24,6 +24,9 @@ constexpr double kSameLevel = 0.03;  // m, the elevation map's edge height
 // front foot that had just lifted off the tread would otherwise land on its next foothold, below it.
 // Only early: a foot reversing late in its swing while the body moves on leaves it without support.
 constexpr double kHaltReturnProgress = 0.25;
+// A stumble retry needs this long before the scheduled touchdown: a shorter one would end after it, and
+// the schedule's stance would make the target jump anyway.
+constexpr double kMinRetryTime = 0.05;  // s
 }  // namespace
 
 FootstepPlanner::FootstepPlanner(gait::GaitSchedule gait, planning::SwingSettings swing,
@@ -144,29 +147,40 @@ void FootstepPlanner::descendLate(Leg leg, double tg) {
   target.acceleration_world.setZero();
 }
 
-// A swinging foot that feels the force of a contact before the second half of its swing (where a contact
-// is a touchdown), within its retries, and not while halting (a halt keeps the feet where they are).
-bool FootstepPlanner::stumbled(Leg leg, double tg, double foot_force) const {
+// A stumble: a swinging foot that feels a contact's force before min_swing_progress (later a contact is
+// a touchdown) and before its touchdown is frozen on terrain, with time left for a retry and retries
+// left, never while halting (a halt keeps the feet where they are). A foot pressed against an object
+// keeps feeling it while it rises, so the reflex re-arms only once the force has dropped (also after
+// lift-off): one contact is one stumble, not one per tick.
+void FootstepPlanner::reactToStumble(Leg leg, double t, double tg, const Vec3& foot_world, double foot_force) {
   const int l = legIndex(leg);
-  return detection_.enabled && detection_.stumble_lift > 0.0 && !halting_ && swings_[l].has_value() &&
-         retries_[l] < detection_.stumble_max_retries && foot_force >= detection_.force_threshold &&
-         gait_.swingProgress(leg, tg) < detection_.min_swing_progress;
+  if (foot_force < detection_.force_threshold) {
+    stumble_armed_[l] = true;
+    return;
+  }
+  const double progress = gait_.swingProgress(leg, tg);
+  const bool early = progress < detection_.min_swing_progress && (terrain_ == nullptr || progress < kFreezeSwingProgress);
+  if (detection_.enabled && detection_.stumble_lift > 0.0 && !halting_ && swings_[l].has_value() &&
+      stumble_armed_[l] && retries_[l] < detection_.stumble_max_retries && early &&
+      gait_.timeToTouchdown(leg, tg) >= kMinRetryTime)
+    retrySwing(leg, t, tg, foot_world);
 }
 
-// Lift and retry: the swing restarts where the foot is, for the time left to its scheduled touchdown;
-// its apex clears the stumble point by stumble_lift (above which the swing's own apex height is added),
-// and x, y wait while the foot rises, so it goes up before it goes on.
+// Lift and retry: the swing restarts where the foot is (the target jumps from the blocked trajectory to
+// the foot, at rest: the foot is not where the old swing wanted it), for the time left to its scheduled
+// touchdown; its apex clears the stumble point by stumble_lift (SwingTrajectory adds its apex height
+// above that, within the hip's ceiling), and on a lift of more than 2 cm x and y wait for the first half
+// of the rise, so the foot goes up before it goes on.
 void FootstepPlanner::retrySwing(Leg leg, double t, double tg, const Vec3& foot_world) {
-  constexpr double kMinRetryTime = 0.05;  // s: a retry shorter than this would jerk the leg
   const int l = legIndex(leg);
-  const double left = std::max(gait_.timeToTouchdown(leg, tg), kMinRetryTime);
   SwingSettings retry = swing_params_;
   retry.step_up_delay = std::max(retry.step_up_delay, 0.5 * retry.lift_fraction);
   const Vec3 touchdown = swings_[l]->touchdown();
-  swings_[l].emplace(foot_world, touchdown, left, retry);
+  swings_[l].emplace(foot_world, touchdown, gait_.timeToTouchdown(leg, tg), retry);
   stumble_clearance_[l] = foot_world.z() + detection_.stumble_lift;
   swings_[l]->setClearance(stumble_clearance_[l]);
   liftoff_time_[l] = t;
+  stumble_armed_[l] = false;
   ++retries_[l];
 }
 
@@ -206,7 +220,7 @@ void FootstepPlanner::update(double t, const std::array<Vec3, kNumLegs>& feet_wo
       held_[l] = halting_;
       continue;
     }
-    if (stumbled(leg, tg, foot_force[l])) retrySwing(leg, t, tg, feet_world[l]);
+    reactToStumble(leg, t, tg, feet_world[l], foot_force[l]);
     updateSwing(leg, t, tg, feet_world, in, body.pitch);
   }
 }
@@ -221,7 +235,7 @@ void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array
   Vec3 touchdown = frozen ? swings_[l]->touchdown() : foothold(leg, in, gait_.timeToTouchdown(leg, tg), &ground);
   const bool other_level = std::abs(ground - planned_ground_[l]) > kSameLevel;
   if (back_to_liftoff_[l]) {
-    touchdown = swings_[l]->liftoff();
+    touchdown = liftoff_point_[l];  // where the swing began (a retried swing starts at the stumble)
     ground = ground_height_[l];  // still the ground it lifted from
   } else if (!frozen && terrain_ != nullptr && swings_[l].has_value() && progress >= kLevelLockProgress &&
              other_level) {
@@ -232,22 +246,12 @@ void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array
   if (!swings_[l]) {  // lift-off: start a swing from where the foot is
     swings_[l].emplace(feet_world[l], touchdown, gait_.swingTime(), swing_params_);
     liftoff_time_[l] = t - progress * gait_.swingTime();
+    liftoff_point_[l] = feet_world[l];
     retries_[l] = 0;
+    stumble_armed_[l] = false;
   }
   swings_[l]->setTouchdown(touchdown);
-  const bool retried = retries_[l] > 0;
-  if ((terrain_ != nullptr || retried) && !frozen) {
-    // On terrain the apex clears the ground on the way; a retried swing clears what it met. Either way
-    // it stays below the hip by the folded leg.
-    const Vec3 down(0.0, 0.0, foot_radius_);
-    double clearance = terrain_ != nullptr
-                           ? terrain_->highestGroundBetween(swings_[l]->liftoff() - down, touchdown - down) + foot_radius_
-                           : -std::numeric_limits<double>::infinity();
-    if (retried) clearance = std::max(clearance, stumble_clearance_[l]);
-    swings_[l]->setClearance(clearance);
-    const double hip_z = in.position_world.z() - footholds_.nominal(leg).x() * std::sin(body_pitch);
-    swings_[l]->setCeiling(hip_z - kMinHipToFoot, kMinClearance);
-  }
+  if ((terrain_ != nullptr || retries_[l] > 0) && !frozen) limitApex(leg, touchdown, in, body_pitch);
   const double since_liftoff = t - liftoff_time_[l];
   target.stance = false;
   target.stance_progress = 0.0;
@@ -256,6 +260,21 @@ void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array
   target.velocity_world = swings_[l]->velocity(since_liftoff);
   target.acceleration_world = swings_[l]->acceleration(since_liftoff);
   target.touchdown_world = touchdown;
+}
+
+// The apex of a swing on terrain clears the ground between its start and its touchdown, and a retried
+// swing clears what it met; both are capped below the hip by the folded leg, but never closer than
+// kMinClearance above what they must clear (SwingTrajectory::setCeiling).
+void FootstepPlanner::limitApex(Leg leg, const Vec3& touchdown, const planning::FootholdInput& in, double body_pitch) {
+  const int l = legIndex(leg);
+  const Vec3 down(0.0, 0.0, foot_radius_);
+  double clearance = terrain_ != nullptr
+                         ? terrain_->highestGroundBetween(swings_[l]->liftoff() - down, touchdown - down) + foot_radius_
+                         : -std::numeric_limits<double>::infinity();
+  if (retries_[l] > 0) clearance = std::max(clearance, stumble_clearance_[l]);
+  swings_[l]->setClearance(clearance);
+  const double hip_z = in.position_world.z() - footholds_.nominal(leg).x() * std::sin(body_pitch);
+  swings_[l]->setCeiling(hip_z - kMinHipToFoot, kMinClearance);
 }
 
 gait::ContactFlags FootstepPlanner::stance() const {
@@ -324,7 +343,9 @@ void FootstepPlanner::predictHalting(double tg, int horizon, double dt, gait::Co
 }
 
 void describe(SettingsVisitor& v, ContactDetectionSettings& s) {
-  v.field("enabled", s.enabled, "a swing foot meeting the ground late in its swing becomes a stance foot at once");
+  v.field("enabled", s.enabled,
+          "a swing foot meeting the ground late in its swing becomes a stance foot at once (off: also no late "
+          "descent and no stumble reflex)");
   v.field("force_threshold", s.force_threshold, {1.0, 200.0}, "N of measured foot force");
   v.field("min_swing_progress", s.min_swing_progress, {0.0, 1.0}, "share of the swing after which a contact counts");
   v.field("late_descent_speed", s.late_descent_speed, {0.0, 2.0},

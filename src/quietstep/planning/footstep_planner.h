@@ -56,9 +56,9 @@ struct BodyMotion {
 // pitched by a pull, ground lower than planned) stays a swing foot and keeps descending slowly
 // below its touchdown, for at most late_max_time, instead of being counted on as a support that
 // is not there (the MPC and the WBIC would plan its share of the weight onto air).
-// Stumble: a swing foot that meets something early in its swing (the side or the top of an object
-// it did not know about) lifts and retries: its swing restarts from where it is, over the height
-// it met plus stumble_lift, with x and y held while it rises, to the same touchdown on schedule.
+// Stumble: a swing foot that meets something before min_swing_progress (the side or the top of an
+// object it did not know about) lifts and retries: its swing restarts from where it is, over the height
+// it met plus stumble_lift, going up before it goes on, to the same touchdown on schedule.
 struct ContactDetectionSettings {
   bool enabled = true;
   double force_threshold = 20.0;    // N of measured foot force
@@ -121,8 +121,9 @@ class FootstepPlanner {
   bool touchedDownEarly(Leg leg, double tg, double foot_force) const;
   double sinceScheduledTouchdown(Leg leg, double tg) const;
   bool stillLate(Leg leg, double tg, double foot_force) const;
-  bool stumbled(Leg leg, double tg, double foot_force) const;
+  void reactToStumble(Leg leg, double t, double tg, const Vec3& foot_world, double foot_force);
   void retrySwing(Leg leg, double t, double tg, const Vec3& foot_world);
+  void limitApex(Leg leg, const Vec3& touchdown, const planning::FootholdInput& in, double body_pitch);
   void descendLate(Leg leg, double tg);
   double groundUnder(const Vec3& foot_world, double planned) const;
 
@@ -140,7 +141,9 @@ class FootstepPlanner {
   std::array<double, kNumLegs> liftoff_time_{};
   std::array<double, kNumLegs> ground_height_{};
   std::array<double, kNumLegs> planned_ground_{};  // of the swing's touchdown
+  std::array<Vec3, kNumLegs> liftoff_point_{};     // where the current swing lifted off
   std::array<int, kNumLegs> retries_{};            // stumbles of the current swing
+  std::array<bool, kNumLegs> stumble_armed_{};     // the force dropped since lift-off or the last stumble
   std::array<double, kNumLegs> stumble_clearance_{};  // foot-centre height a retried swing clears
   const FootholdTerrain* terrain_ = nullptr;
   bool halting_ = false;
