@@ -17,7 +17,7 @@ foothold:                               # Raibert + capture-point footholds (pla
   max_offset: 0.25                      # m, clamp of the Raibert + capture-point offset [0.01, 0.5]
   lateral_offset: 0                     # m, extra outward offset of the nominal foothold [-0.05, 0.1]
 contact_detection:                      # early touchdown from the measured foot force
-  enabled: true                         # a swing foot meeting the ground late in its swing becomes a stance foot at once
+  enabled: true                         # a swing foot meeting the ground late in its swing becomes a stance foot at once (off: also no late descent and no stumble reflex)
   force_threshold: 20                   # N of measured foot force [1, 200]
   min_swing_progress: 0.5               # share of the swing after which a contact counts [0, 1]
   late_descent_speed: 0                 # m/s, a foot without ground at its touchdown keeps descending (0: off) [0, 2]
