@@ -124,11 +124,15 @@ TEST(ControllerConfig, EchoReadsBackToTheSameValues) {
   EXPECT_EQ(back.terrain.stair_stance_gains.kd, Vec3(2, 1, 1));
 }
 
-// The slippery-ground keys are read like every other: out of range, the error names the dotted key.
-TEST(ControllerConfig, SlipperyGroundKeysAreRangeChecked) {
+// The unknown-ground keys (slippery ground, stumbles, footholds off the tops of objects) are read like
+// every other: out of range or of the wrong type, the error names the dotted key.
+TEST(ControllerConfig, UnknownGroundKeysAreRangeChecked) {
   for (const auto& [yaml, key] :
        {std::pair{"friction_estimate: {slippery_share: 1.5}", "friction_estimate.slippery_share"},
-        std::pair{"nmpc: {slip_weights: {orientation: [10, -1, 300]}}", "nmpc.slip_weights.orientation[1]"}}) {
+        std::pair{"nmpc: {slip_weights: {orientation: [10, -1, 300]}}", "nmpc.slip_weights.orientation[1]"},
+        std::pair{"contact_detection: {stumble_lift: -0.01}", "contact_detection.stumble_lift"},
+        std::pair{"contact_detection: {stumble_max_retries: 1.5}", "contact_detection.stumble_max_retries"},
+        std::pair{"terrain: {foothold_search: {height_weight: -2}}", "terrain.foothold_search.height_weight"}}) {
     try {
       controllerConfigFromYaml(yaml);
       FAIL() << "expected ConfigError for " << yaml;
@@ -138,6 +142,11 @@ TEST(ControllerConfig, SlipperyGroundKeysAreRangeChecked) {
   }
   const ControllerConfig c = controllerConfigFromYaml("friction_estimate: {slippery_share: 1}");
   EXPECT_EQ(c.friction_estimate.slippery_share, 1.0);
+  const ControllerConfig seeing = controllerConfigFromYaml(
+      "contact_detection: {stumble_lift: 0.1, stumble_max_retries: 1}\nterrain: {foothold_search: {height_weight: 3}}");
+  EXPECT_EQ(seeing.contact_detection.stumble_lift, 0.1);
+  EXPECT_EQ(seeing.contact_detection.stumble_max_retries, 1);
+  EXPECT_EQ(seeing.terrain.foothold_search.height_weight, 3.0);
 }
 
 // validate() checks values set in code against the ranges a profile is read with.

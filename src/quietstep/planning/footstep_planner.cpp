@@ -50,7 +50,6 @@ void FootstepPlanner::reset(double t, const std::array<Vec3, kNumLegs>& feet_wor
     late_contact_[l] = false;
     held_[l] = false;
     back_to_liftoff_[l] = false;
-    retries_[l] = 0;
     ground_height_[l] = planned_ground_[l] = feet_world[l].z() - foot_radius_;
   }
   halting_ = false;
@@ -105,7 +104,6 @@ void FootstepPlanner::enterStance(Leg leg, double progress, const Vec3& foot_wor
   }
   swings_[l].reset();
   back_to_liftoff_[l] = false;
-  retries_[l] = 0;
   target.stance = true;
   target.stance_progress = progress;
   target.swing_progress = 0.0;
@@ -159,7 +157,7 @@ void FootstepPlanner::reactToStumble(Leg leg, double t, double tg, const Vec3& f
     return;
   }
   const double progress = gait_.swingProgress(leg, tg);
-  const bool early = progress < detection_.min_swing_progress && (terrain_ == nullptr || progress < kFreezeSwingProgress);
+  const bool early = progress < detection_.min_swing_progress && !touchdownFrozen(progress);
   if (detection_.enabled && detection_.stumble_lift > 0.0 && !halting_ && swings_[l].has_value() &&
       stumble_armed_[l] && retries_[l] < detection_.stumble_max_retries && early &&
       gait_.timeToTouchdown(leg, tg) >= kMinRetryTime)
@@ -177,8 +175,7 @@ void FootstepPlanner::retrySwing(Leg leg, double t, double tg, const Vec3& foot_
   retry.step_up_delay = std::max(retry.step_up_delay, 0.5 * retry.lift_fraction);
   const Vec3 touchdown = swings_[l]->touchdown();
   swings_[l].emplace(foot_world, touchdown, gait_.timeToTouchdown(leg, tg), retry);
-  stumble_clearance_[l] = foot_world.z() + detection_.stumble_lift;
-  swings_[l]->setClearance(stumble_clearance_[l]);
+  stumble_clearance_[l] = foot_world.z() + detection_.stumble_lift;  // applied by limitApex, this tick on
   liftoff_time_[l] = t;
   stumble_armed_[l] = false;
   ++retries_[l];
@@ -230,7 +227,7 @@ void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array
   const int l = legIndex(leg);
   LegTarget& target = targets_[l];
   const double progress = gait_.swingProgress(leg, tg);
-  const bool frozen = terrain_ != nullptr && swings_[l].has_value() && progress >= kFreezeSwingProgress;
+  const bool frozen = swings_[l].has_value() && touchdownFrozen(progress);
   double ground = planned_ground_[l];
   Vec3 touchdown = frozen ? swings_[l]->touchdown() : foothold(leg, in, gait_.timeToTouchdown(leg, tg), &ground);
   const bool other_level = std::abs(ground - planned_ground_[l]) > kSameLevel;
@@ -260,6 +257,10 @@ void FootstepPlanner::updateSwing(Leg leg, double t, double tg, const std::array
   target.velocity_world = swings_[l]->velocity(since_liftoff);
   target.acceleration_world = swings_[l]->acceleration(since_liftoff);
   target.touchdown_world = touchdown;
+}
+
+bool FootstepPlanner::touchdownFrozen(double swing_progress) const {
+  return terrain_ != nullptr && swing_progress >= kFreezeSwingProgress;
 }
 
 // The apex of a swing on terrain clears the ground between its start and its touchdown, and a retried

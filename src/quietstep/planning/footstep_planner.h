@@ -124,6 +124,8 @@ class FootstepPlanner {
   void reactToStumble(Leg leg, double t, double tg, const Vec3& foot_world, double foot_force);
   void retrySwing(Leg leg, double t, double tg, const Vec3& foot_world);
   void limitApex(Leg leg, const Vec3& touchdown, const planning::FootholdInput& in, double body_pitch);
+  // On terrain the touchdown is frozen late in the swing (kFreezeSwingProgress).
+  bool touchdownFrozen(double swing_progress) const;
   void descendLate(Leg leg, double tg);
   double groundUnder(const Vec3& foot_world, double planned) const;
 
@@ -142,7 +144,7 @@ class FootstepPlanner {
   std::array<double, kNumLegs> ground_height_{};
   std::array<double, kNumLegs> planned_ground_{};  // of the swing's touchdown
   std::array<Vec3, kNumLegs> liftoff_point_{};     // where the current swing lifted off
-  std::array<int, kNumLegs> retries_{};            // stumbles of the current swing
+  std::array<int, kNumLegs> retries_{};            // stumbles of the current swing (reset at lift-off)
   std::array<bool, kNumLegs> stumble_armed_{};     // the force dropped since lift-off or the last stumble
   std::array<double, kNumLegs> stumble_clearance_{};  // foot-centre height a retried swing clears
   const FootholdTerrain* terrain_ = nullptr;
