@@ -14,8 +14,11 @@ swing:                                  # swing-foot trajectories (planning/swin
   step_up_delay: 0                      # share of the swing x, y wait on a step up (< lift_fraction) [0, 0.5]
 foothold:                               # Raibert + capture-point footholds (planning/foothold_planner.h)
   capture_gain_scale: 1                 # times sqrt(h/g), the capture-point gain [0, 3]
-  max_offset: 0.25                      # m, clamp of the Raibert + capture-point offset [0.01, 0.5]
+  max_offset: 0.25                      # m, clamp of the whole offset from the hip (Raibert, capture point, turn, external force) [0.01, 0.5]
   lateral_offset: 0                     # m, extra outward offset of the nominal foothold [-0.05, 0.1]
+  external_force_gain: 0                # share of the offset that holds the estimated external force without a moment (0: off; needs disturbance_observer.enabled) [0, 1.5]
+  max_external_offset: 0.1              # m, clamp of that offset [0.001, 0.2]
+  external_force_dead_band: 0           # N, taken off the horizontal force's magnitude before the offset (the estimate's bias) [0, 50]
 contact_detection:                      # early touchdown from the measured foot force
   enabled: true                         # a swing foot meeting the ground late in its swing becomes a stance foot at once (off: also no late descent and no stumble reflex)
   force_threshold: 20                   # N of measured foot force [1, 200]
@@ -179,8 +182,9 @@ friction_estimate:                      # friction coefficient lowered after sli
   recovery_rate: 0.05                   # per s, towards the profile's friction_coefficient [0, 10]
   recovery_gains_time: 0.5              # s after a slip with the slip gains on stance legs [0, 60]
   slippery_share: 0.75                  # the estimate below this share of friction_coefficient: slippery ground (the NMPC's slip weights) [0, 1]
-disturbance_observer:                   # external force on the trunk, planned with (estimation/disturbance_observer.h)
-  enabled: false                        # estimate the external force on the trunk and plan with it
+disturbance_observer:                   # external force on the trunk (estimation/disturbance_observer.h)
+  enabled: false                        # estimate the external force on the trunk
+  plan_with_force: true                 # the MPC and the WBIC plan with the estimate (false: only foothold.external_force_gain uses it)
   bandwidth: 2                          # 1/s, how fast the estimate follows the force [0.1, 50]
   max_force: 60                         # N, the estimate's magnitude is clamped here [0, 500]
 command_limits:                         # the operator's velocity command

@@ -18,3 +18,10 @@ swing_gains: {kp: [10, 10, 10], kd: [0.5, 0.5, 0.5]}
 # A foot that has not met the ground at its scheduled touchdown keeps descending at 0.3 m/s (up to
 # 5 cm, 80 ms) instead of being counted on as a support (planning/footstep_planner.h).
 contact_detection: {late_descent_speed: 0.3}
+# The handler's pull: the disturbance observer estimates the steady force on the trunk and the
+# footholds move by h f / (m g - f_z) (25 N at 45 deg: 6.5 cm back), so that the support diagonal
+# holds it without rolling the trunk at every step (planning/foothold_planner.h). The first 6 N are
+# the estimate's bias (joint friction) and move nothing; the MPC and the WBIC do not plan with the
+# force (with the late descent that rolled the trunk more: docs/experiments.md).
+disturbance_observer: {enabled: true, plan_with_force: false}
+foothold: {external_force_gain: 1, external_force_dead_band: 6}

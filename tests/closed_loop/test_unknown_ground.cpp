@@ -109,6 +109,8 @@ experiments::RunSummary dragWalk(const std::string& overrides, unsigned seed) {
   return experiments::runSimulation(o);
 }
 const std::string kOnSchedule = "contact_detection: {late_descent_speed: 0}";  // feet counted on at touchdown
+// The footholds as before the external-force offset (the quiet profiles have it).
+const std::string kFootholdsIgnoreTheForce = "foothold: {external_force_gain: 0}";
 
 // A late foot keeps descending (contact_detection.late_descent_speed, on in the quiet profiles):
 // under the handler's 25 N the front feet of the slow trot meet the ground up to 45 ms after their
@@ -116,8 +118,8 @@ const std::string kOnSchedule = "contact_detection: {late_descent_speed: 0}";  /
 // Tuned on sensor seed 1 (0.51 -> 0.32 rad/s RMS roll rate over 12 s; 0.19 without the drag);
 // evaluated here on seed 101.
 TEST(UnknownGround, ALateFootDescendingLowersTheRollRateUnderTheDrag) {
-  const experiments::RunSummary late = dragWalk("", 101);
-  const experiments::RunSummary on_schedule = dragWalk(kOnSchedule, 101);
+  const experiments::RunSummary late = dragWalk(kFootholdsIgnoreTheForce, 101);
+  const experiments::RunSummary on_schedule = dragWalk(kOnSchedule + "\n" + kFootholdsIgnoreTheForce, 101);
   EXPECT_FALSE(late.fell) << late.failure_reason;
   EXPECT_FALSE(on_schedule.fell) << on_schedule.failure_reason;
   EXPECT_LT(late.rms_roll_rate_radps, 0.75 * on_schedule.rms_roll_rate_radps);
@@ -125,17 +127,50 @@ TEST(UnknownGround, ALateFootDescendingLowersTheRollRateUnderTheDrag) {
   EXPECT_NEAR(late.mean_forward_speed_mps, 1.2, 0.06);
 }
 
-// The disturbance observer (opt-in): planning with the estimated drag steadies the slow trot when
-// feet are counted on at their scheduled touchdown (measured 0.50 -> 0.36 rad/s RMS roll rate over
-// 20 s; 0.19 without the drag). With the late-foot descent of the quiet profiles it does not help
-// (0.32 -> 0.65 rad/s on seed 1: docs/experiments.md), so it stays off by default.
+// Planning with the estimated drag (disturbance_observer.plan_with_force, off in the quiet profiles)
+// steadies the slow trot when feet are counted on at their scheduled touchdown and the footholds
+// ignore the force (measured 0.50 -> 0.36 rad/s RMS roll rate over 20 s; 0.19 without the drag).
+// With the late-foot descent of the quiet profiles it does not help (0.32 -> 0.65 rad/s on seed 1:
+// docs/experiments.md), so the profiles leave the force to the footholds.
 TEST(UnknownGround, PlanningWithTheEstimatedDragLowersTheRollRate) {
-  const experiments::RunSummary off = dragWalk(kOnSchedule, 1);
-  const experiments::RunSummary on = dragWalk(kOnSchedule + "\ndisturbance_observer: {enabled: true}", 1);
+  const std::string base = kOnSchedule + "\n" + kFootholdsIgnoreTheForce;
+  const experiments::RunSummary off = dragWalk(base + "\ndisturbance_observer: {enabled: false}", 1);
+  const experiments::RunSummary on =
+      dragWalk(base + "\ndisturbance_observer: {enabled: true, plan_with_force: true}", 1);
   EXPECT_FALSE(off.fell) << off.failure_reason;
   EXPECT_FALSE(on.fell) << on.failure_reason;
   EXPECT_LT(on.rms_roll_rate_radps, 0.85 * off.rms_roll_rate_radps);
   EXPECT_NEAR(on.mean_forward_speed_mps, 1.2, 0.12);
+}
+
+// The footholds hold the handler's pull (foothold.external_force_gain, on in the quiet profiles):
+// moved back by the offset under which the support diagonal carries the estimated drag without a
+// moment, the slow trot under the 25 N drag rolls little more than without it. Tuned on sensor seeds
+// 1-3 (roll rate 0.32 -> 0.23 rad/s; 0.17-0.19 without the drag); evaluated here on seed 101.
+TEST(UnknownGround, FootholdsHoldingTheDragKeepTheRollRateNearTheUndisturbedWalk) {
+  const experiments::RunSummary held = dragWalk("", 101);
+  const experiments::RunSummary ignored = dragWalk(kFootholdsIgnoreTheForce, 101);
+  RunOptions o = test::profileWalk("nmpc", "config/quiet-swing0.3.yaml", 1.2, 12.0);
+  o.seed = 101;
+  const experiments::RunSummary undisturbed = experiments::runSimulation(o);
+  for (const auto* s : {&held, &ignored, &undisturbed}) EXPECT_FALSE(s->fell) << s->failure_reason;
+  EXPECT_LT(held.rms_roll_rate_radps, 1.5 * undisturbed.rms_roll_rate_radps);
+  EXPECT_LT(held.rms_roll_rate_radps, 0.85 * ignored.rms_roll_rate_radps);
+  EXPECT_NEAR(held.mean_forward_speed_mps, 1.2, 0.06);
+}
+
+// Slow steps under the drag: at 0.35 s swing and stance the trot at 1.2 m/s under the 25 N drag
+// fell within seconds before the footholds held the force (3 of 3 tuning seeds); now it walks, a
+// little slower than commanded (the drag and the steps' reach: 1.07 m/s on seeds 101-103).
+TEST(UnknownGround, TheSlowestTrotWalksUnderTheDrag) {
+  RunOptions o = test::profileWalk("nmpc", "config/quiet-swing0.3.yaml", 1.2, 12.0);
+  o.drag_force = 25.0;
+  o.seed = 101;
+  o.controller.overrides = "gait: {swing_time: 0.35, stance_time: 0.35}";
+  const experiments::RunSummary s = experiments::runSimulation(o);
+  EXPECT_FALSE(s.fell) << s.failure_reason;
+  EXPECT_GT(s.mean_forward_speed_mps, 0.95);
+  EXPECT_LT(s.max_abs_roll_rad, 0.15);
 }
 
 }  // namespace

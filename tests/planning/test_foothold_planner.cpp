@@ -1,5 +1,6 @@
 // Foothold heuristic: hand-computed cases, a scalar re-derivation of the header formula, the
-// kinematic clamp and left/right mirror symmetry.
+// kinematic clamp and left/right mirror symmetry; the external-force offset against the static
+// moment balance it stands for.
 #include "quietstep/planning/foothold_planner.h"
 
 #include <gmock/gmock.h>
@@ -277,6 +278,98 @@ TEST(FootholdPlanner, InvalidArgumentsThrow) {
   in.com_height = 0.3;
   in.stance_time = -0.1;
   expectInvalid([&] { fp.plan(Leg::FR, in, 0.1); }, "stance_time");
+  in.stance_time = 0.25;
+  in.weight = -1.0;
+  expectInvalid([&] { fp.plan(Leg::FR, in, 0.1); }, "weight");
+  in.weight = 120.0;
+  in.external_force_world = Vec3(0.0, nan, 0.0);
+  expectInvalid([&] { fp.plan(Leg::FR, in, 0.1); }, "external_force_world[1]");
+  FootholdSettings bad_gain;
+  bad_gain.external_force_gain = -0.1;
+  expectInvalid([&] { planner(bad_gain); }, "external_force_gain");
+  FootholdSettings bad_band;
+  bad_band.external_force_dead_band = nan;
+  expectInvalid([&] { planner(bad_band); }, "external_force_dead_band");
+  expectInvalid([] { externalForceOffset(Vec3::Zero(), 120.0, 0.3, 0.0); }, "max_offset");
+}
+
+// ---- External force ----
+
+// The moment about the COM of the feet's total force (weight support less the external force,
+// the external force acting at the COM) applied at the centre of pressure: the ground point h below
+// the COM moved by `offset`.
+Vec3 momentAboutCom(const Vec3& offset, const Vec3& external_force, double weight, double h) {
+  const Vec3 feet_force = Vec3(0.0, 0.0, weight) - external_force;
+  const Vec3 lever = Vec3(offset.x(), offset.y(), -h);
+  return lever.cross(feet_force);
+}
+
+TEST(FootholdExternalForce, TheOffsetHoldsTheForceWithoutAMomentOnTheTrunk) {
+  const double weight = 12.8 * 9.81, h = 0.29;
+  const std::array<Vec3, 5> forces = {Vec3(-17.68, 0.0, 17.68), Vec3(0.0, 12.0, 0.0), Vec3(8.0, -5.0, -10.0),
+                                      Vec3(-3.0, 4.0, 30.0), Vec3(0.0, 0.0, 20.0)};
+  for (const Vec3& f : forces) {
+    const Vec3 offset = externalForceOffset(f, weight, h, 1.0);
+    EXPECT_EQ(offset.z(), 0.0);
+    const Vec3 moment = momentAboutCom(offset, f, weight, h);
+    EXPECT_NEAR(moment.x(), 0.0, 1e-12) << f.transpose();
+    EXPECT_NEAR(moment.y(), 0.0, 1e-12) << f.transpose();
+    // Without the offset the same force leaves a moment of |h f_xy|.
+    EXPECT_NEAR(momentAboutCom(Vec3::Zero(), f, weight, h).head<2>().norm(), h * f.head<2>().norm(), 1e-12);
+  }
+}
+
+TEST(FootholdExternalForce, TheHandlersDragMovesTheFeetBack) {
+  // 25 N backward and upward at 45 deg on a 12.8 kg robot, COM 0.29 m up: 0.29 * 17.68 / (125.57 - 17.68).
+  const double f = 25.0 / std::sqrt(2.0), weight = 12.8 * 9.81;
+  const Vec3 offset = externalForceOffset(Vec3(-f, 0.0, f), weight, 0.29, 0.1);
+  EXPECT_NEAR(offset.x(), -0.29 * f / (weight - f), 1e-15);
+  EXPECT_NEAR(offset.x(), -0.0475, 5e-4);
+  EXPECT_EQ(offset.y(), 0.0);
+}
+
+TEST(FootholdExternalForce, ClampsAndLimits) {
+  const double weight = 100.0;
+  // Per-axis clamp.
+  expectVecNear(externalForceOffset(Vec3(-200.0, 50.0, 0.0), weight, 0.3, 0.1), Vec3(-0.1, 0.1, 0.0), kTol);
+  // A force lifting more than half the weight: the feet are taken to carry half of it.
+  expectVecNear(externalForceOffset(Vec3(10.0, 0.0, 80.0), weight, 0.3, 1.0), Vec3(0.3 * 10.0 / 50.0, 0.0, 0.0),
+                kTol);
+  // No weight given: no offset.
+  EXPECT_EQ(externalForceOffset(Vec3(10.0, 10.0, 0.0), 0.0, 0.3, 1.0), Vec3::Zero());
+}
+
+// The planner adds gain x the offset of the force shortened by the dead band, inside the kinematic box.
+TEST(FootholdExternalForce, ThePlannerAddsTheDeadBandedOffset) {
+  FootholdInput in;
+  in.position_world = Vec3(0.3, -0.2, 0.3);
+  in.yaw = 0.4;
+  in.velocity_cmd_body = Vec3(0.8, 0.0, 0.0);
+  in.velocity_world = Vec3(0.7, 0.1, 0.0);
+  in.com_height = 0.29;
+  in.stance_time = 0.3;
+  in.weight = 125.0;
+  FootholdSettings off;
+  FootholdSettings on;
+  on.external_force_gain = 0.8;
+  on.external_force_dead_band = 5.0;
+  on.max_external_offset = 0.2;
+  const Vec3 force(-12.0, 9.0, 4.0);  // |f_xy| = 15 N: 10 N beyond the dead band
+  in.external_force_world = force;
+  const Vec3 shortened(-12.0 * 10.0 / 15.0, 9.0 * 10.0 / 15.0, 4.0);
+  const Vec3 expected_offset = 0.8 * externalForceOffset(shortened, 125.0, 0.29, 0.2);
+  for (Leg leg : kAllLegs) {
+    FootholdInput without = in;
+    without.external_force_world = Vec3::Zero();
+    const Vec3 base = planner(off).plan(leg, without, 0.05);
+    // Gain 0 ignores the force.
+    expectVecNear(planner(off).plan(leg, in, 0.05), base, kTol);
+    expectVecNear(planner(on).plan(leg, in, 0.05), base + expected_offset, kTol);
+    // Inside the dead band nothing moves.
+    FootholdInput weak = in;
+    weak.external_force_world = Vec3(3.0, -3.0, 10.0);
+    expectVecNear(planner(on).plan(leg, weak, 0.05), base, kTol);
+  }
 }
 
 }  // namespace

@@ -47,7 +47,7 @@ void describe(SettingsVisitor& v, ControllerConfig& c) {
   group(v, "kalman", c.kalman, "the linear Kalman filter (estimation/linear_kalman_filter.h)");
   group(v, "slip", c.slip, "slip detection on the stance feet (estimation/slip_detector.h)");
   group(v, "friction_estimate", c.friction_estimate, "friction coefficient lowered after slips (estimation/friction_estimator.h)");
-  group(v, "disturbance_observer", c.disturbance_observer, "external force on the trunk, planned with (estimation/disturbance_observer.h)");
+  group(v, "disturbance_observer", c.disturbance_observer, "external force on the trunk (estimation/disturbance_observer.h)");
   group(v, "command_limits", c.command_limits, "the operator's velocity command");
 }
 

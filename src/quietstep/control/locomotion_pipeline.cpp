@@ -191,6 +191,8 @@ planning::BodyMotion LocomotionPipeline::bodyMotion(const RobotState& state, con
   body.com_height = config_.body_height;
   body.foot_center_height = body_.reference().ground_height + foot_radius_;
   body.pitch = pose.pitch;
+  body.external_force_world = trustedExternalForce();
+  body.weight = mass_ * mpc::SrbParams{}.gravity_world.norm();
   return body;
 }
 
@@ -214,7 +216,7 @@ LowCommand LocomotionPipeline::step(const LocomotionTick& tick, safety::SafetyMo
   measureFootForces();
   updateFriction(t, info);
   updateDisturbance(state.velocity_world);
-  info.external_force_world = plannedExternalForce();
+  info.external_force_world = trustedExternalForce();
   if (mpc_runner_->updateDue(t)) updateMpc(t, state, body, info);
   const mpc::MpcSolution* solution = mpc_runner_->usableSolution(t);
   // A plan older than its horizon says nothing about now (e.g. the MPC keeps failing).
@@ -252,11 +254,19 @@ void LocomotionPipeline::updateDisturbance(const Vec3& velocity_world) {
   disturbance_.update(config_.control_dt, velocity_world, feet, mpc::SrbParams{}.gravity_world);  // the MPC's gravity
 }
 
-// The external force the MPC and the WBIC plan with: the observer's, on ground that has not slipped
-// (friction estimate at its nominal value). Holding a drag takes tangential force from the feet; on
-// slippery ground that force is better left to balance (on the mu 0.3 floor, planning with the
-// estimate walked 8 of 24 tuning runs, without it 14 of 24).
+// The external force the MPC and the WBIC plan with: the trusted estimate, if the profile plans with
+// it (disturbance_observer.plan_with_force).
 Vec3 LocomotionPipeline::plannedExternalForce() const {
+  if (!config_.disturbance_observer.plan_with_force) return Vec3::Zero();
+  return trustedExternalForce();
+}
+
+// The observer's estimate on ground that has not slipped (friction estimate at its nominal value):
+// while a foot slides, the forces from the joint torques are off, and holding a drag takes
+// tangential force from the feet that on slippery ground is better left to balance (on the mu 0.3
+// floor, planning with the estimate walked 8 of 24 tuning runs, without it 14 of 24). The footholds
+// use it (BodyMotion::external_force_world), the MPC and the WBIC through plannedExternalForce().
+Vec3 LocomotionPipeline::trustedExternalForce() const {
   return friction_.coefficient() >= friction_.nominal() ? disturbance_.force() : Vec3::Zero();
 }
 

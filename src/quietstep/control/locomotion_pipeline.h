@@ -109,6 +109,7 @@ class LocomotionPipeline {
   void updateFriction(double t, TickInfo& info);
   void updateDisturbance(const Vec3& velocity_world);
   Vec3 plannedExternalForce() const;
+  Vec3 trustedExternalForce() const;
 
   const ControllerConfig& config_;
   std::shared_ptr<model::RobotModel> model_;

@@ -35,7 +35,7 @@ struct TickInfo {
   double desired_pitch = 0.0;                    // rad, the body pitch reference (terrain)
   std::array<bool, kNumLegs> slipping{};         // a stance foot moving over the ground (slip_detector.h)
   double friction_coefficient = 0.0;             // the MPC's and the WBIC's, after the slips so far
-  Vec3 external_force_world = Vec3::Zero();      // N, the disturbance observer's estimate
+  Vec3 external_force_world = Vec3::Zero();      // N, the disturbance observer's estimate acted on (0 after a slip)
 };
 
 struct ControllerStats {

@@ -5,7 +5,9 @@
 namespace quietstep::estimation {
 
 void describe(SettingsVisitor& v, DisturbanceObserverSettings& s) {
-  v.field("enabled", s.enabled, "estimate the external force on the trunk and plan with it");
+  v.field("enabled", s.enabled, "estimate the external force on the trunk");
+  v.field("plan_with_force", s.plan_with_force,
+          "the MPC and the WBIC plan with the estimate (false: only foothold.external_force_gain uses it)");
   v.field("bandwidth", s.bandwidth, {0.1, 50.0}, "1/s, how fast the estimate follows the force");
   v.field("max_force", s.max_force, {0.0, 500.0}, "N, the estimate's magnitude is clamped here");
 }

@@ -13,13 +13,17 @@
 
 namespace quietstep::estimation {
 
-// Off by default: under the handler's 25 N drag at 1.2 m/s (swing 0.3 s) it lowers the NMPC's RMS roll
-// rate from 0.50 to 0.36 rad/s (0.19 undisturbed), but on the mu 0.3 floor it cost 3 of 24 tuning runs
-// even when held during slips and not used after them (docs/experiments.md, unknown ground).
+// Off by default (the embedded defaults, which the convex MPCs use); the quiet and stair profiles
+// switch it on for the footholds only (planning/foothold_planner.h external_force_gain), with
+// plan_with_force false. Planning with it in the MPC and the WBIC lowered the NMPC's RMS roll rate
+// under the 25 N drag at 1.2 m/s (swing 0.3 s) from 0.50 to 0.36 rad/s with feet counted on at their
+// scheduled touchdown, but with the late-foot descent it doubled it, and on the mu 0.3 floor it cost
+// 3 of 24 tuning runs (docs/experiments.md, unknown ground).
 struct DisturbanceObserverSettings {
   bool enabled = false;
-  double bandwidth = 2.0;   // 1/s, K (a time constant of 0.5 s: the drag, not the steps)
-  double max_force = 60.0;  // N, the estimate's magnitude is clamped here
+  bool plan_with_force = true;  // the MPC and the WBIC plan with the estimate (false: the footholds only)
+  double bandwidth = 2.0;       // 1/s, K (a time constant of 0.5 s: the drag, not the steps)
+  double max_force = 60.0;      // N, the estimate's magnitude is clamped here
 };
 void describe(SettingsVisitor& v, DisturbanceObserverSettings& s);
 

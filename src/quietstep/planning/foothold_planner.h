@@ -10,10 +10,21 @@
 //   raibert  = v_cmd_world * T_st / 2
 //   capture  = sqrt(h / g) * (v_world - v_cmd_world)
 //   centrif  = (h / (2 g)) * (v_world x omega_cmd_world)       (xy components)
-//   foothold = hip_td + clamp_xy(raibert + capture + centrif, max_offset)
+//   external = gain * clamp_xy(h * f_dead_xy / (W - f_ext_z), max_external_offset)
+//   foothold = hip_td + clamp_xy(raibert + capture + centrif + external, max_offset)
 //   foothold.z = ground_height
 // v_cmd_world is the commanded body velocity rotated by the current yaw, v_world the
-// measured horizontal velocity, h the nominal COM height.
+// measured horizontal velocity, h the nominal COM height, f_ext a steady external force on the trunk
+// (the disturbance observer's estimate), f_dead its horizontal part shortened by a dead band (the
+// estimate's bias) and W the robot's weight.
+//
+// The external term: the feet hold f_ext with horizontal forces at the ground, h below the COM, and
+// those pitch (or roll) the trunk unless the centre of pressure sits h f_ext_xy / (W - f_ext_z) from
+// the COM. In a trot the centre of pressure lies on the support diagonal, which passes under the COM
+// when the feet are placed about the hips: the moment then left over has a component along the
+// diagonal that no force at the two feet can answer, and it changes sign with every diagonal, so the
+// trunk rolls from step to step (the handler's 25 N drag: 6.5 cm, a 4.7 N m moment about the
+// diagonal). Moving every foothold by that offset puts the diagonal through the needed point.
 #include "quietstep/common/legs.h"
 #include "quietstep/common/settings.h"
 #include "quietstep/common/types.h"
@@ -25,6 +36,11 @@ struct FootholdSettings {
   double capture_gain_scale = 1.0;  // multiplies sqrt(h/g), >= 0
   double max_offset = 0.25;         // m, |x| and |y| clamp of the offset from hip_td, > 0
   double lateral_offset = 0.0;      // m, moves each nominal foothold outwards (+y on the left legs)
+  // External force: the share of its offset (0: off), the offset's |x| and |y| clamp (m, > 0), and
+  // the dead band taken off the horizontal force's magnitude first (N, >= 0).
+  double external_force_gain = 0.0;
+  double max_external_offset = 0.1;
+  double external_force_dead_band = 0.0;
 };
 void describe(SettingsVisitor& v, FootholdSettings& s);
 
@@ -37,7 +53,16 @@ struct FootholdInput {
   double com_height = 0.30;             // h in the gains, > 0
   double ground_height = 0.0;
   double stance_time = 0.25;            // T_st
+  Vec3 external_force_world = Vec3::Zero();  // N, a steady force on the trunk the feet hold (f_ext)
+  double weight = 0.0;                  // N, the robot's weight W; 0: no external-force offset
 };
+
+// The horizontal offset from the COM (world, z = 0) of the centre of pressure under which the feet
+// hold external_force_world without a moment on the trunk, h f_ext_xy / (W - f_ext_z), each axis
+// clamped to +-max_offset. Zero when weight <= 0; W - f_ext_z is taken as at least W / 2 (a force
+// lifting the robot is not held by the feet). Throws std::invalid_argument on non-finite input,
+// com_height <= 0 or max_offset <= 0.
+Vec3 externalForceOffset(const Vec3& external_force_world, double weight, double com_height, double max_offset);
 
 class FootholdPlanner {
  public:

@@ -92,6 +92,8 @@ planning::FootholdInput FootstepPlanner::footholdInput(const BodyMotion& body) c
   in.com_height = body.com_height;
   in.ground_height = body.foot_center_height;
   in.stance_time = gait_.stanceTime();
+  in.external_force_world = body.external_force_world;
+  in.weight = body.weight;
   return in;
 }
 

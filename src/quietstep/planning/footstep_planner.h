@@ -47,6 +47,8 @@ struct BodyMotion {
   double com_height = 0.3;
   double foot_center_height = 0.02;  // ground + foot radius (flat ground)
   double pitch = 0.0;                // rad, of the body (caps the swing apex below the hips on terrain)
+  Vec3 external_force_world = Vec3::Zero();  // N, the estimated steady external force on the trunk
+  double weight = 0.0;                        // N, the robot's weight (0: footholds ignore the force)
 };
 
 // Early touchdown: a swing foot that meets the ground late in its swing becomes a
