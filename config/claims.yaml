@@ -115,6 +115,32 @@ claims:
     op: "<"
     threshold: 1.0
     status: open
+  # ---- E1 drag: 1.2 m/s under the handler's 25 N drag alone, against the undisturbed walk
+  - id: e1-drag-nmpc-roll-1.5x
+    source: goal
+    claim: "Under the 25 N drag the NMPC's RMS roll rate (swing 0.3 s, 1.2 m/s) is at most 1.5 times the undisturbed walk's"
+    experiment: e1-drag
+    where: {controller: nmpc, swing: "0.30"}
+    check: ratio
+    metric: rms_roll_rate_radps
+    group_by: [sensors.seed]
+    a: {drag: "25"}
+    b: {drag: "0"}
+    op: "<="
+    threshold: 1.5
+    status: met
+    smoke: {controller: nmpc, swing: "0.30", sensors.seed: "101"}
+  - id: e1-drag-nmpc-slow-steps
+    source: goal
+    claim: "Under the 25 N drag at 1.2 m/s the NMPC keeps its balance at swing times up to 0.35 s"
+    experiment: e1-drag
+    where: {controller: nmpc, drag: "25"}
+    check: all
+    metric: fell
+    op: "=="
+    threshold: 0
+    status: met
+    smoke: {controller: nmpc, swing: "0.35", drag: "25", sensors.seed: "101"}
   # ---- E1 pushes: 1.2 m/s, 25 N drag, a sideways push of 100-800 N x 0.01 s at 12 phases of the trot
   - id: e1-push-nmpc-100-400
     source: goal
@@ -200,6 +226,18 @@ claims:
     threshold: 0.35
     status: met  # 0.332 with the late-foot descent (0.81 before), report of b577d7b
     smoke: {profile: quiet, speed: "1.0"}
+  - id: e2-motor-6-db
+    source: goal
+    claim: "The quiet profile is at least 6 dB(rel) below the default-like profile at every speed on the motor-and-gear noise proxy (issue 16)"
+    experiment: e2
+    check: difference
+    metric: motor_noise_proxy_db
+    group_by: [speed]
+    a: {profile: quiet}
+    b: {profile: default-like}
+    op: "<="
+    threshold: -6
+    status: open
   # ---- E3 turning on a slippery floor (mu 0.15)
   - id: e3-nmpc-above-3-radps
     source: paper

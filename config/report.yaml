@@ -6,6 +6,7 @@ experiments:
   - {id: estimation, sweep: config/experiments/estimation.yaml}
   - {id: e1, sweep: config/experiments/e1-balance.yaml}
   - {id: e1-push, sweep: config/experiments/e1-push.yaml}
+  - {id: e1-drag, sweep: config/experiments/e1-drag.yaml}
   - {id: e2, sweep: config/experiments/e2-noise.yaml}
   - {id: e3, sweep: config/experiments/e3-slippery-turn.yaml}
   - {id: e4, sweep: config/experiments/e4-terrain.yaml}

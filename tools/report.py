@@ -124,18 +124,24 @@ def block_e1(report):
 
 def block_e2(report):
     data = rows(report, "e2")
-    base = {r["speed"]: float(r["impact_noise_proxy_db"]) for r in data if r["profile"] == "default-like"}
+    base = {r["speed"]: r for r in data if r["profile"] == "default-like"}
+
+    def rel(r, key):
+        b = base.get(r["speed"])
+        return f"{float(r[key]) - float(b[key]):+.1f}" if b else "—"
+
     lines = []
     for r in sorted(data, key=lambda r: (float(r["speed"]), r["profile"])):
-        rel = float(r["impact_noise_proxy_db"]) - base.get(r["speed"], float("nan"))
         per_step = float(r["stride_length_m"]) / 2.0  # a trot: two steps per stride
-        lines.append([r["speed"], r["profile"], fell(r), num(r, "mean_forward_speed_mps"), f"{rel:+.1f}",
+        lines.append([r["speed"], r["profile"], fell(r), num(r, "mean_forward_speed_mps"),
+                      rel(r, "impact_noise_proxy_db"), rel(r, "motor_noise_proxy_db"), rel(r, "motor_damping_db"),
                       pair(r, "touchdown_speed_mean_mps", "touchdown_speed_p95_mps"), num(r, "stride_length_m"),
                       f"{per_step:.3f}", num(r, "step_frequency_hz", "{:.2f}"),
                       pair(r, "rms_roll_rate_radps", "rms_pitch_rate_radps"), num(r, "vertical_accel_rms_mps2", "{:.2f}")])
-    return table(["speed (m/s)", "profile", "fell", "speed (m/s)", "impact proxy dB(rel)",
-                  "touchdown speed mean / p95 (m/s)", "stride (m)", "body travel per step (m)", "strides/s",
-                  "RMS roll / pitch rate (rad/s)", "vertical accel RMS (m/s²)"], lines)
+    return table(["speed (m/s)", "profile", "fell", "speed (m/s)", "impact proxy dB(rel)", "motor proxy dB(rel)",
+                  "of it, k_d term dB(rel)", "touchdown speed mean / p95 (m/s)", "stride (m)",
+                  "body travel per step (m)", "strides/s", "RMS roll / pitch rate (rad/s)",
+                  "vertical accel RMS (m/s²)"], lines)
 
 
 def block_e3(report):
@@ -188,6 +194,28 @@ def block_e1_push(report):
                   "peak \|roll\| median (rad)", "peak \|roll\| worst (rad)"], lines)
     mono = ", ".join("{}: {} of {}".format(c, *monotonic_phases(data, c)) for c in controllers)
     return text + f"\n\nPhases whose survival is monotonic in the force (no fall below a force it survives): {mono}."
+
+
+def block_e1_drag(report):
+    """Per controller, swing time and drag: the seeds' falls, speed, RMS roll rate and its ratio to the
+    undisturbed walk of the same controller and swing time, peak roll."""
+    data = rows(report, "e1-drag")
+    order = {"cmpc-fixed": 0, "cmpc-fast": 1, "nmpc": 2}
+    groups = {}
+    for r in data:
+        groups.setdefault((r["controller"], r["swing"], r["drag"]), []).append(r)
+    mean = lambda runs, key: sum(float(r[key]) for r in runs) / len(runs)
+    lines = []
+    for (c, swing, drag), runs in sorted(groups.items(), key=lambda kv: (order.get(kv[0][0], 9), kv[0][1], float(kv[0][2]))):
+        falls = sum(r["fell"] == "true" for r in runs)
+        cell = f"{falls} of {len(runs)}" if falls == 0 else f"**{falls} of {len(runs)}**"
+        roll = mean(runs, "rms_roll_rate_radps")
+        base = groups.get((c, swing, "0"))
+        ratio = "—" if drag == "0" or not base else f"{roll / mean(base, 'rms_roll_rate_radps'):.2f}"
+        lines.append([c, swing, drag, cell, f"{mean(runs, 'mean_forward_speed_mps'):.3f}", f"{roll:.3f}", ratio,
+                      f"{max(float(r['max_abs_roll_rad']) for r in runs):.3f}"])
+    return table(["controller", "swing (s)", "drag (N)", "fell", "forward speed (m/s)", "RMS roll rate (rad/s)",
+                  "against no drag", "max \\|roll\\| (rad)"], lines)
 
 
 def block_e4(report):
@@ -313,7 +341,7 @@ def block_bench(report):
 
 GENERATORS = {
     "claims": block_claims, "basics": block_basics, "estimation": block_estimation, "e1": block_e1,
-    "e1-push": block_e1_push, "e2": block_e2, "e3": block_e3, "e4": block_e4, "e4-low-friction": block_e4_low_friction, "e5-stairs": block_e5_stairs, "e5-course": block_e5_course,
+    "e1-push": block_e1_push, "e1-drag": block_e1_drag, "e2": block_e2, "e3": block_e3, "e4": block_e4, "e4-low-friction": block_e4_low_friction, "e5-stairs": block_e5_stairs, "e5-course": block_e5_course,
     "e5-variants": block_e5_variants, "report-runs": block_report_runs, "bench": block_bench,
 }
 

@@ -3,7 +3,7 @@
 name: e2-noise
 base: config/scenarios/e2-noise.yaml
 out: out/experiments/e2
-columns: [fell, mean_forward_speed_mps, impact_noise_proxy_db, touchdown_speed_mean_mps, stride_length_m, step_frequency_hz, rms_roll_rate_radps, rms_pitch_rate_radps, vertical_accel_rms_mps2]
+columns: [fell, mean_forward_speed_mps, impact_noise_proxy_db, motor_noise_proxy_db, motor_damping_db, touchdown_speed_mean_mps, stride_length_m, step_frequency_hz, rms_roll_rate_radps, rms_pitch_rate_radps, vertical_accel_rms_mps2]
 matrix:
   profile:
     - {label: default-like, profile: config/default-like.yaml}

@@ -89,9 +89,9 @@ TEST(HighPassFilter, RejectsACutoffAboveNyquist) {
   EXPECT_THROW(HighPassFilter(0.0, 0.002), std::invalid_argument);
 }
 
-TEST(TorqueRipple, SumsTheHighPassPowerOfEveryJoint) {
+TEST(HighPassPower, SumsTheHighPassPowerOfEveryChannel) {
   const double dt = 0.002, f = 100.0, a0 = 0.2, a1 = 0.4;
-  TorqueRipple ripple(3, 40.0, dt);
+  HighPassPower ripple(3, 40.0, dt);
   for (int k = 0; k < 50000; ++k) {
     const double s = std::sin(2.0 * kPi * f * k * dt);
     ripple.add(Eigen::Vector3d(5.0 + a0 * s, -3.0 + a1 * s, 12.0));  // joint 2: constant
@@ -103,11 +103,59 @@ TEST(TorqueRipple, SumsTheHighPassPowerOfEveryJoint) {
   EXPECT_THROW(ripple.add(Eigen::Vector2d::Zero()), std::invalid_argument);
 }
 
-TEST(TorqueRipple, ConstantTorqueHasNoRipple) {
-  TorqueRipple ripple(2, 40.0, 0.002);
+TEST(HighPassPower, ConstantSignalsHaveNoPower) {
+  HighPassPower ripple(2, 40.0, 0.002);
   for (int k = 0; k < 100; ++k) ripple.add(Eigen::Vector2d(3.0, -1.0));
   EXPECT_EQ(ripple.powerSum(), 0.0);
   EXPECT_TRUE(std::isinf(ripple.levelDb()));
+}
+
+// A joint swinging as q = A sin(ω t): the rotor's inertial torque J q̈ = -J A ω² sin(ω t) (the
+// backward difference of q̇ lags half a sample and scales the amplitude by sinc), the motor torque
+// a sine of its own, and the damping term k_d (0 - q̇) = -k_d A ω cos(ω t).
+TEST(MotorNoise, EachTermIsTheHighPassPowerOfItsTorque) {
+  const double dt = 0.002, f = 60.0, w = 2.0 * kPi * f, amplitude = 0.01, tau_amplitude = 0.5, kd = 2.0;
+  Vec12 inertia = Vec12::Zero();
+  inertia[4] = 0.0045;
+  MotorNoise noise(inertia, 20.0, dt);
+  for (int k = 0; k < 50000; ++k) {
+    const double t = k * dt;
+    Vec12 tau = Vec12::Constant(3.0), qd = Vec12::Zero(), damping = Vec12::Zero();
+    tau[4] += tau_amplitude * std::sin(w * t);
+    qd[4] = amplitude * w * std::cos(w * t);
+    damping[4] = -kd * qd[4];
+    noise.add(tau, qd, damping);
+  }
+  const double g = HighPassFilter(20.0, dt).gainAt(f);
+  const double winding = g * g * tau_amplitude * tau_amplitude / 2.0;
+  // (q̇_k - q̇_{k-1}) / dt of a cosine: amplitude A ω · 2 sin(ω dt / 2) / dt.
+  const double accel_amplitude = amplitude * w * 2.0 * std::sin(w * dt / 2.0) / dt;
+  const double gear = g * g * std::pow(0.0045 * accel_amplitude, 2) / 2.0;
+  const double damping = g * g * std::pow(kd * amplitude * w, 2) / 2.0;
+  EXPECT_NEAR(noise.windingPower(), winding, 2e-3 * winding);
+  EXPECT_NEAR(noise.gearPower(), gear, 2e-3 * gear);
+  EXPECT_NEAR(noise.dampingPower(), damping, 2e-3 * damping);
+  EXPECT_NEAR(noise.levelDb(), 10.0 * std::log10(winding + gear), 0.01);
+}
+
+TEST(MotorNoise, FourTimesTheDampingGainIsTwelveDecibelsMoreDampingNoise) {
+  const double dt = 0.002;
+  MotorNoise soft(Vec12::Constant(0.0045), 20.0, dt), stiff(Vec12::Constant(0.0045), 20.0, dt);
+  for (int k = 0; k < 20000; ++k) {
+    const double v = std::sin(2.0 * kPi * 80.0 * k * dt) + 0.3 * std::sin(2.0 * kPi * 130.0 * k * dt);
+    const Vec12 qd = Vec12::Constant(v);
+    soft.add(Vec12::Zero(), qd, -0.5 * qd);
+    stiff.add(Vec12::Zero(), qd, -2.0 * qd);
+  }
+  EXPECT_NEAR(10.0 * std::log10(stiff.dampingPower() / soft.dampingPower()), 20.0 * std::log10(4.0), 1e-9);
+  EXPECT_EQ(soft.windingPower(), 0.0);
+  EXPECT_NEAR(soft.gearPower(), stiff.gearPower(), 1e-15);
+}
+
+TEST(MotorNoise, RejectsNegativeRotorInertia) {
+  Vec12 inertia = Vec12::Zero();
+  inertia[0] = -1.0;
+  EXPECT_THROW(MotorNoise(inertia, 20.0, 0.002), std::invalid_argument);
 }
 
 TEST(BackwardDifference, RampHasItsSlopeAndASineItsDerivativeRms) {

@@ -100,10 +100,11 @@ TEST_F(SyntheticRun, GaitAndImpactFieldsHaveTheirKnownValues) {
   EXPECT_NEAR(r.orientation_error_rms_rad, kTilt, 1e-12);
   const double accel_rms = kHeave * kHeaveOmega * kHeaveOmega / std::sqrt(2.0);
   EXPECT_NEAR(r.vertical_accel_rms_mps2, accel_rms, 5e-3 * accel_rms);
-  EXPECT_TRUE(std::isinf(r.torque_ripple_db)) << "constant torque has no ripple";
+  EXPECT_TRUE(std::isinf(r.motor_noise_proxy_db)) << "constant torque, still joints: no motor noise";
+  EXPECT_TRUE(std::isinf(r.motor_damping_db));
 
   const std::string json = r.toJson();
-  EXPECT_EQ(jsonLine(json, "torque_ripple_db"), "\"torque_ripple_db\": null,");
+  EXPECT_EQ(jsonLine(json, "motor_noise_proxy_db"), "\"motor_noise_proxy_db\": null,");
   EXPECT_EQ(jsonLine(json, "touchdowns"), "\"touchdowns\": 80,");
   EXPECT_EQ(jsonLine(json, "step_frequency_hz"), "\"step_frequency_hz\": 2,");
   for (const char* key :

@@ -138,6 +138,18 @@ TEST(MujocoRobotLoad, StartsFromTheStandKeyframe) {
   EXPECT_GT(g.foot_position_world[legIndex(Leg::FL)].y(), g.foot_position_world[legIndex(Leg::FR)].y());
 }
 
+// The geared rotor inertia per joint is the model's armature: 0.000111842 N^2 with N = 6.33 for the
+// hip and thigh and 9.5 for the knee (models/go1/go1.xml, rounded there to 0.0045 and 0.010).
+TEST(MujocoRobotLoad, RotorInertiaIsTheArmatureOfEachJoint) {
+  MujocoRobot robot(sceneConfig("stand"));
+  const Vec12 inertia = robot.rotorInertia();
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    EXPECT_DOUBLE_EQ(inertia[3 * leg + 0], 0.0045);
+    EXPECT_DOUBLE_EQ(inertia[3 * leg + 1], 0.0045);
+    EXPECT_DOUBLE_EQ(inertia[3 * leg + 2], 0.010);
+  }
+}
+
 TEST(MujocoRobotLoad, EmptyKeyframeIsTheModelDefault) {
   MujocoRobot robot(sceneConfig(""));
   const GroundTruth g = robot.groundTruth();

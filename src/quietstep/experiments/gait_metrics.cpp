@@ -53,24 +53,42 @@ double HighPassFilter::gainAt(double frequency_hz) const {
   return std::abs(b_ * (1.0 - z_inv) / (1.0 - c_ * z_inv));
 }
 
-TorqueRipple::TorqueRipple(int joints, double cutoff_hz, double dt_s)
-    : filters_(joints, HighPassFilter(cutoff_hz, dt_s)), sum_sq_(joints, 0.0) {}
+HighPassPower::HighPassPower(int channels, double cutoff_hz, double dt_s)
+    : filters_(channels, HighPassFilter(cutoff_hz, dt_s)), sum_sq_(channels, 0.0) {}
 
-void TorqueRipple::add(const Eigen::VectorXd& torque_nm) {
-  if (torque_nm.size() != static_cast<Eigen::Index>(filters_.size()))
-    throw std::invalid_argument("torque ripple: wrong number of joints");
+void HighPassPower::add(const Eigen::VectorXd& x) {
+  if (x.size() != static_cast<Eigen::Index>(filters_.size()))
+    throw std::invalid_argument("high-pass power: wrong number of channels");
   for (size_t j = 0; j < filters_.size(); ++j) {
-    const double y = filters_[j].filter(torque_nm[static_cast<Eigen::Index>(j)]);
+    const double y = filters_[j].filter(x[static_cast<Eigen::Index>(j)]);
     sum_sq_[j] += y * y;
   }
   ++count_;
 }
 
-double TorqueRipple::powerSum() const {
+double HighPassPower::powerSum() const {
   if (count_ == 0) return 0.0;
   double total = 0.0;
   for (double s : sum_sq_) total += s / static_cast<double>(count_);
   return total;
+}
+
+MotorNoise::MotorNoise(const Vec12& rotor_inertia, double cutoff_hz, double dt_s)
+    : rotor_inertia_(rotor_inertia),
+      dt_(dt_s),
+      winding_(kNumJoints, cutoff_hz, dt_s),
+      gear_(kNumJoints, cutoff_hz, dt_s),
+      damping_(kNumJoints, cutoff_hz, dt_s) {
+  if (!(rotor_inertia.allFinite() && rotor_inertia.minCoeff() >= 0.0))
+    throw std::invalid_argument("motor noise: the rotor inertias must be finite and >= 0");
+}
+
+void MotorNoise::add(const Vec12& motor_torque, const Vec12& joint_velocity, const Vec12& damping_torque) {
+  winding_.add(motor_torque);
+  damping_.add(damping_torque);
+  // The rotor's inertial torque needs an acceleration: from the second sample on.
+  if (last_velocity_) gear_.add(rotor_inertia_.cwiseProduct(joint_velocity - *last_velocity_) / dt_);
+  last_velocity_ = joint_velocity;
 }
 
 std::optional<double> BackwardDifference::add(double t_s, double x) {

@@ -68,19 +68,44 @@ class HighPassFilter {
   std::optional<double> x_prev_;
 };
 
-// Joint-torque ripple (actuator chatter), L_act = 10·log10(Σ_j mean((high-pass τ_j)²)) re 1 (N·m)²:
-// one high-pass per joint, at the control rate.
-class TorqueRipple {
+// Σ_j mean((high-pass x_j)²) over the samples of a multi-channel signal (one high-pass per channel),
+// and 10·log10 of it: the band power of, e.g., the joint torques above the gait's frequencies.
+class HighPassPower {
  public:
-  TorqueRipple(int joints, double cutoff_hz, double dt_s);
-  void add(const Eigen::VectorXd& torque_nm);
-  double powerSum() const;  // Σ_j mean((high-pass τ_j)²), (N·m)²
+  HighPassPower(int channels, double cutoff_hz, double dt_s);
+  void add(const Eigen::VectorXd& x);
+  double powerSum() const;  // Σ_j mean((high-pass x_j)²)
   double levelDb() const { return decibels(powerSum()); }
 
  private:
   std::vector<HighPassFilter> filters_;
   std::vector<double> sum_sq_;
   long count_ = 0;
+};
+
+// The motor-and-gear noise proxy (docs/references.md [motor-noise-proxy]): a simulation proxy in
+// dB(rel), never dBA. Over the audible band that the control rate resolves (from cutoff_hz to the
+// Nyquist frequency), re 1 (N·m)², summed over the joints:
+//   winding  = mean (HP τ_j)²        the motor torque's ripple (current ripple in the windings)
+//   gear     = mean (HP J_j q̈_j)²    the torque the gears pass to spin the rotor up and down
+//                                    (J_j the rotor inertia at the joint, q̈_j by backward differences)
+//   kd       = mean (HP k_d,j (q̇_des,j - q̇_j))²  the share of the motor torque from the damping gain
+//   level    = 10·log10(winding + gear)
+class MotorNoise {
+ public:
+  MotorNoise(const Vec12& rotor_inertia, double cutoff_hz, double dt_s);
+  // One sample: the applied motor torques, the joint velocities and the damping term's torques.
+  void add(const Vec12& motor_torque, const Vec12& joint_velocity, const Vec12& damping_torque);
+  double windingPower() const { return winding_.powerSum(); }
+  double gearPower() const { return gear_.powerSum(); }
+  double dampingPower() const { return damping_.powerSum(); }
+  double levelDb() const { return decibels(windingPower() + gearPower()); }
+
+ private:
+  Vec12 rotor_inertia_;
+  double dt_;
+  HighPassPower winding_, gear_, damping_;
+  std::optional<Vec12> last_velocity_;
 };
 
 // Time derivative by backward differences of samples (t, x); nothing for the first sample.

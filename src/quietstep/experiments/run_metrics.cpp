@@ -8,13 +8,29 @@
 namespace quietstep::experiments {
 
 namespace {
-// High-pass cutoff of the torque-ripple proxy: above the gait and body motion (< 10 Hz), in the
-// 30-50 Hz band of actuator chatter (docs/references.md [noise-proxy]); the control rate (500 Hz) resolves it.
-constexpr double kTorqueRippleCutoffHz = 40.0;
+// High-pass cutoff of the motor-noise proxy: the low end of the audible band, above the gait and
+// the body's motion (< 10 Hz); the control rate (500 Hz) resolves it up to 250 Hz
+// (docs/references.md [motor-noise-proxy]).
+constexpr double kMotorNoiseCutoffHz = 20.0;
 }  // namespace
 
-RunMetrics::RunMetrics(double steady_start, double commanded_height)
-    : steady_start_(steady_start), commanded_height_(commanded_height) {}
+RunMetrics::RunMetrics(double steady_start, double commanded_height, const Vec12& rotor_inertia)
+    : steady_start_(steady_start), commanded_height_(commanded_height), rotor_inertia_(rotor_inertia) {}
+
+namespace {
+// The damping term of the motor law, k_d (q̇_des - q̇), of the command sent this tick at the true
+// joint velocities (the motors' own encoders).
+Vec12 dampingTorque(const LowCommand& command, const Vec12& joint_velocity) {
+  Vec12 tau = Vec12::Zero();
+  for (int i = 0; i < kNumJoints; ++i) {
+    JointCommand damping_only;  // no position or feed-forward term
+    damping_only.qd_des = command.joints[static_cast<size_t>(i)].qd_des;
+    damping_only.kd = command.joints[static_cast<size_t>(i)].kd;
+    tau[i] = motorTorque(damping_only, 0.0, joint_velocity[i]);
+  }
+  return tau;
+}
+}  // namespace
 
 void RunMetrics::add(const sim::TickSample& s) {
   // The trunk's vertical acceleration: the mean over the tick (backward difference of the
@@ -72,11 +88,12 @@ void RunMetrics::addSignals(const sim::TickSample& s) {
   pitch_rate_.add(st.omega_body.y());
   yaw_rate_held_.add(s.phase_time, st.omegaWorld().z());
   tilt_.add(metrics::tiltAngle(st.rotation()));
-  // Torque ripple of the motors' applied torque (tau_est: exact in the simulator), at the
-  // sample rate; the filter needs the period, known from the second sample on.
-  if (!torque_ripple_ && last_sample_time_ >= 0.0 && s.time > last_sample_time_)
-    torque_ripple_.emplace(kNumJoints, kTorqueRippleCutoffHz, s.time - last_sample_time_);
-  if (torque_ripple_ && s.sensors != nullptr) torque_ripple_->add(s.sensors->tau_est);
+  // Motor noise of the motors' applied torque (tau_est: exact in the simulator) and the true joint
+  // velocities, at the sample rate; the filters need the period, known from the second sample on.
+  if (!motor_noise_ && last_sample_time_ >= 0.0 && s.time > last_sample_time_)
+    motor_noise_.emplace(rotor_inertia_, kMotorNoiseCutoffHz, s.time - last_sample_time_);
+  if (motor_noise_ && s.sensors != nullptr && s.command != nullptr)
+    motor_noise_->add(s.sensors->tau_est, st.qd, dampingTorque(*s.command, st.qd));
   last_sample_time_ = s.time;
 }
 
@@ -140,7 +157,10 @@ void RunMetrics::finishGait(RunSummary& r) const {
   r.peak_pitch_rate_radps = pitch_rate_.peakAbs();
   r.orientation_error_rms_rad = tilt_.rms();
   r.vertical_accel_rms_mps2 = vertical_accel_.rms();
-  r.torque_ripple_db = torque_ripple_ ? torque_ripple_->levelDb() : metrics::decibels(0.0);
+  r.motor_noise_proxy_db = motor_noise_ ? motor_noise_->levelDb() : metrics::decibels(0.0);
+  r.motor_winding_db = metrics::decibels(motor_noise_ ? motor_noise_->windingPower() : 0.0);
+  r.motor_gear_db = metrics::decibels(motor_noise_ ? motor_noise_->gearPower() : 0.0);
+  r.motor_damping_db = metrics::decibels(motor_noise_ ? motor_noise_->dampingPower() : 0.0);
   r.forward_velocity_rms_error_mps = forward_velocity_error_.rms();
   r.forward_velocity_oscillation_mps = forward_velocity_.oscillationAmplitude();
   // Touchdowns: over the walking phase, T its simulated length.

@@ -14,8 +14,9 @@ namespace quietstep::experiments {
 
 class RunMetrics {
  public:
-  // steady_start: phase time after which speeds count (after the command ramp).
-  RunMetrics(double steady_start, double commanded_height);
+  // steady_start: phase time after which speeds count (after the command ramp); rotor_inertia: the
+  // geared rotor inertia at each joint (kg m^2), for the motor-noise proxy's gear term.
+  RunMetrics(double steady_start, double commanded_height, const Vec12& rotor_inertia = Vec12::Zero());
   void add(const sim::TickSample& sample);
   // The simulator's touchdowns (MujocoRobot::touchdowns()); those before `phase_start_time`
   // (s, simulation time: the start of the walking phase) are ignored. Call before finish().
@@ -42,7 +43,8 @@ class RunMetrics {
   metrics::SignalStats roll_rate_, pitch_rate_, tilt_, vertical_accel_;
   metrics::MovingAverageMax yaw_rate_held_{1.0};  // world-frame yaw rate over any 1 s
   metrics::BackwardDifference vertical_velocity_rate_;  // of every sample, so the phase's first one has a rate
-  std::optional<metrics::TorqueRipple> torque_ripple_;  // made once the sample period is known
+  Vec12 rotor_inertia_;
+  std::optional<metrics::MotorNoise> motor_noise_;  // made once the sample period is known
   double last_sample_time_ = -1.0;
   // Steady window: forward speed and its error against the command in force.
   metrics::SignalStats forward_velocity_, forward_velocity_error_;

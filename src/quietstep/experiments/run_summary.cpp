@@ -30,7 +30,9 @@ std::string RunSummary::gaitJson() const {
          field("forward_velocity_oscillation_mps", forward_velocity_oscillation_mps) +
          field("peak_roll_rate_radps", peak_roll_rate_radps) + field("peak_pitch_rate_radps", peak_pitch_rate_radps) +
          field("orientation_error_rms_rad", orientation_error_rms_rad) + field("force_rate_db", force_rate_db) +
-         field("torque_ripple_db", torque_ripple_db) + field("vertical_accel_rms_mps2", vertical_accel_rms_mps2);
+         field("motor_noise_proxy_db", motor_noise_proxy_db) +
+         field("motor_winding_db", motor_winding_db) + field("motor_gear_db", motor_gear_db) +
+         field("motor_damping_db", motor_damping_db) + field("vertical_accel_rms_mps2", vertical_accel_rms_mps2);
 }
 
 std::string RunSummary::toJson() const {

@@ -60,7 +60,12 @@ struct RunSummary {
   double peak_pitch_rate_radps = 0.0;
   double orientation_error_rms_rad = 0.0;  // trunk tilt from level (roll-pitch, yaw excluded)
   double force_rate_db = 0.0;              // 10 log10(mean (dF_n/dt)^2 over touchdown windows re 1 (N/s)^2)
-  double torque_ripple_db = 0.0;           // 10 log10(sum_j mean(HP40Hz tau_j)^2 re 1 (N m)^2)
+  // Motor-and-gear noise proxy (gait_metrics.h MotorNoise), a simulation proxy in dB(rel), re 1 (N m)^2
+  // over 20-250 Hz: 10 log10(winding + gear), and each term alone (damping: the k_d term's share).
+  double motor_noise_proxy_db = 0.0;
+  double motor_winding_db = 0.0;
+  double motor_gear_db = 0.0;
+  double motor_damping_db = 0.0;
   double vertical_accel_rms_mps2 = 0.0;    // trunk origin, world z, tick mean (truth)
   // Stairs (the guide-dog behaviour): where the robot ended, how high it got, its pauses.
   double final_x_m = 0.0;      // trunk origin, world x, at the end

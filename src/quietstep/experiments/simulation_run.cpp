@@ -65,7 +65,7 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
   const auto wall_start = std::chrono::steady_clock::now();
   sim::Session session(o);
   const sim::RunTimeline& timeline = session.timeline();
-  RunMetrics metrics(session.steadyStart(), session.config().body_height);
+  RunMetrics metrics(session.steadyStart(), session.config().body_height, session.robot().rotorInertia());
   std::optional<CsvLog> log;
   if (!o.output_dir.empty()) log.emplace(o.output_dir + "/log.csv");
   std::optional<viz::VideoRecorder> video = makeVideo(o, session.robot());

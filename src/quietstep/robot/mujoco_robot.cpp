@@ -167,6 +167,12 @@ void MujocoRobot::applyMotorLaw() {
   }
 }
 
+Vec12 MujocoRobot::rotorInertia() const {
+  Vec12 inertia;
+  for (int i = 0; i < kNumJoints; ++i) inertia[i] = model_->dof_armature[qvel_adr_[i]];
+  return inertia;
+}
+
 Vec3 MujocoRobot::pointWorld(int body, const Vec3& point_body) const {
   const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(data_->xmat + 9 * body);
   return Vec3(data_->xpos + 3 * body) + R * point_body;

@@ -88,6 +88,8 @@ class MujocoRobot final : public RobotInterface {
   int rejectedCommands() const { return rejected_commands_; }
   // Every foot touchdown since construction (event.leg in Leg order), for the noise proxy.
   const std::vector<TouchdownEvent>& touchdowns() const { return touchdown_monitor_.events(); }
+  // The geared rotor inertia at each joint (the model's armature, kg m^2), Unitree order.
+  Vec12 rotorInertia() const;
 
   const mjModel_* mujocoModel() const { return model_; }
   mjData_* mujocoData() { return data_; }
