@@ -19,13 +19,14 @@
 #include "quietstep/experiments/sweep.h"
 #include "quietstep/sim/live_run.h"
 #include "experiment_commands.h"
+#include "listen_command.h"
 #include "robot_commands.h"
 
 namespace {
 
 // With --scenario the file sets the run; these options may still override it.
 const std::vector<std::string> kScenarioOverrides = {"--out", "--realtime", "--duration", "--controller", "--seed",
-                                                     "--estimator", "--video"};
+                                                     "--estimator", "--video", "--audio"};
 
 quietstep::sim::RunOptions scenarioOptions(const CLI::App& run, const std::string& scenario,
                                            const quietstep::sim::RunOptions& cli) {
@@ -39,6 +40,7 @@ quietstep::sim::RunOptions scenarioOptions(const CLI::App& run, const std::strin
   o.output_dir = cli.output_dir;
   o.controller.realtime = cli.controller.realtime;
   o.video_path = cli.video_path;
+  o.audio_path = cli.audio_path;
   if (run.count("--duration")) o.duration = cli.duration;
   if (run.count("--controller")) o.controller.name = cli.controller.name;
   if (run.count("--seed")) o.seed = o.camera_config.seed = cli.seed;  // as sensors.seed in the file
@@ -100,6 +102,9 @@ int main(int argc, char** argv) {
                   "--realtime may override it");
 
   run->add_option("--video", options.video_path, "Record the run to an MP4 (off-screen, headless; needs ffmpeg)");
+  run->add_option("--audio", options.audio_path,
+                  "Write a WAV sonification of the run's touchdowns and motor-noise proxy (made up from the "
+                  "simulation, not a recording)");
 
   quietstep::sim::RunOptions view_options;
   view_options.speed = 0.0;
@@ -120,6 +125,7 @@ int main(int argc, char** argv) {
 
   const auto experiment_commands = quietstep::apps::addExperimentCommands(app);  // sweep, claims, report
   const auto robot_commands = quietstep::apps::addRobotCommands(app);  // emulate-go1, robot
+  const auto listen_command = quietstep::apps::addListenCommand(app);
 
   try {
     app.parse(argc, argv);
@@ -131,6 +137,7 @@ int main(int argc, char** argv) {
   try {
     if (int code = 0; quietstep::apps::runRobotCommands(*robot_commands, code)) return code;
     if (int code = 0; quietstep::apps::runExperimentCommands(*experiment_commands, code)) return code;
+    if (int code = 0; quietstep::apps::runListenCommand(*listen_command, code)) return code;
     if (view->parsed()) {
       if (!view_scenario.empty()) {
         view_options = quietstep::experiments::loadScenario(quietstep::projectPath(view_scenario));

@@ -21,7 +21,9 @@ contact_detection: {late_descent_speed: 0.3}
 # The handler's pull: the disturbance observer estimates the steady force on the trunk and the
 # footholds move by h f / (m g - f_z) (25 N at 45 deg: 6.5 cm back), so that the support diagonal
 # holds it without rolling the trunk at every step (planning/foothold_planner.h). The first 6 N are
-# the estimate's bias (joint friction) and move nothing; the MPC and the WBIC do not plan with the
-# force (with the late descent that rolled the trunk more: docs/experiments.md).
-disturbance_observer: {enabled: true, plan_with_force: false}
+# the estimate's bias (joint friction) and move nothing; the estimate follows with a 2 s time constant
+# (bandwidth 0.5), so a push or the landings after it, which the steady moment balance does not
+# describe, move the feet little; the MPC and the WBIC do not plan with the force (with the late
+# descent that rolled the trunk more: docs/experiments.md).
+disturbance_observer: {enabled: true, plan_with_force: false, bandwidth: 0.5}
 foothold: {external_force_gain: 1, external_force_dead_band: 6}

@@ -37,6 +37,6 @@ terrain:
 # Two feet on the second step and two on the floor are 26 cm apart; power peaks on a step up.
 safety: {max_foot_height_spread: 0.4, power_limit: 1000}
 # The handler's pull: as in config/quiet.yaml, the footholds hold the estimated steady force on the
-# trunk (planning/foothold_planner.h); the MPC and the WBIC do not plan with it.
-disturbance_observer: {enabled: true, plan_with_force: false}
+# trunk (planning/foothold_planner.h), with the same slow estimate; the MPC and the WBIC do not plan with it.
+disturbance_observer: {enabled: true, plan_with_force: false, bandwidth: 0.5}
 foothold: {external_force_gain: 1, external_force_dead_band: 6}

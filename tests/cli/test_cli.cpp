@@ -64,9 +64,14 @@ TEST(Cli, ScenarioAndSweepErrorsAreOneLine) {
 TEST(Cli, RunWritesTheLogAndSummary) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "quietstep_cli_test";
   std::filesystem::remove_all(dir);
-  const Result r = runCli("run --duration 1 --speed 0.5 --out " + dir.string());
+  const std::string audio = (dir / "run.wav").string();
+  std::filesystem::create_directories(dir);
+  const Result r = runCli("run --duration 1 --speed 0.5 --out " + dir.string() + " --audio " + audio);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("did not fall"), std::string::npos) << r.out;
+  // The sonification: the whole run (3.5 s of simulation at 16 kHz), said to be one.
+  EXPECT_NE(r.out.find(audio + " (a sonification of the simulation, not a recording)"), std::string::npos) << r.out;
+  EXPECT_NEAR(static_cast<double>(std::filesystem::file_size(audio)), 44.0 + 2.0 * 56000.0, 4.0);
   std::ifstream summary(dir / "summary.json");
   std::stringstream json;
   json << summary.rdbuf();
@@ -82,6 +87,24 @@ TEST(Cli, RunWritesTheLogAndSummary) {
   long rows = 0;
   for (std::string line; std::getline(log, line);) ++rows;
   EXPECT_GT(rows, 1000);  // 3.5 s at 500 Hz
+}
+
+// quietstep listen: both profiles' walks sonified, and the A/B file that holds one, a second's
+// silence and the other.
+TEST(Cli, ListenWritesBothProfilesAndTheirComparison) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "quietstep_cli_listen";
+  std::filesystem::remove_all(dir);
+  const Result r = runCli("listen --speed 0.6 --duration 1 --out " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("a sonification of the simulation, not a recording"), std::string::npos) << r.out;
+  const auto samples = [&](const char* name) {
+    return (static_cast<double>(std::filesystem::file_size(dir / name)) - 44.0) / 2.0;
+  };
+  EXPECT_NEAR(samples("quiet.wav"), 16000.0, 2.0);  // the 1 s walk at 16 kHz
+  EXPECT_NEAR(samples("default-like.wav"), 16000.0, 2.0);
+  EXPECT_DOUBLE_EQ(samples("quiet-then-default-like.wav"),
+                   samples("quiet.wav") + 16000.0 + samples("default-like.wav"));
+  EXPECT_EQ(runCli("listen --speed -1").status, 1);
 }
 
 TEST(Cli, EchoConfigPrintsTheEffectiveProfile) {

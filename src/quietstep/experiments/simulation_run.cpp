@@ -14,6 +14,7 @@
 #include "quietstep/experiments/csv_log.h"
 #include "quietstep/experiments/gait_metrics.h"
 #include "quietstep/experiments/run_metrics.h"
+#include "quietstep/experiments/sonification.h"
 #include "quietstep/sim/session.h"
 #include "quietstep/viz/video_recorder.h"
 
@@ -69,6 +70,8 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
   std::optional<CsvLog> log;
   if (!o.output_dir.empty()) log.emplace(o.output_dir + "/log.csv");
   std::optional<viz::VideoRecorder> video = makeVideo(o, session.robot());
+  std::optional<MotorSoundTrack> motor_sound;
+  if (!o.audio_path.empty()) motor_sound.emplace(session.config().control_dt);
 
   RunSummary summary;
   summary.controller = o.controller.name;
@@ -95,6 +98,7 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
                                  &session.controller().info(),
                                  &session.command()};
     metrics.add(sample);
+    if (motor_sound) motor_sound->add(session.sensors().tau_est);
     if (log) log->write(sample);
     // The map when the robot first stands at the first step (the stairs in view), for the E5 figure.
     if (log && !wrote_pause_map && session.controller().terrain() != nullptr &&
@@ -112,6 +116,10 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
     }
   }
   if (video) video->finish();
+  if (motor_sound)
+    writeWav(o.audio_path, sonify(session.robot().touchdowns(), *motor_sound, o.audio_walk_only ? timeline.walk_start : 0.0,
+                    session.robot().time()),
+             SonificationSettings{}.sample_rate);
   metrics.addTouchdowns(session.robot().touchdowns(), timeline.walk_start);
   metrics.finish(summary);
   if (o.terrain.type == "course") summary.course_completed = courseCompleted(summary, sim::stairGeometry(o.terrain));

@@ -212,6 +212,9 @@ void drawProgress(const Sweep& sweep, int done, int total, int failed, double el
 int runScenario(const sim::RunOptions& run) {
   const RunSummary summary = runSimulation(run);
   std::fputs(summaryText(summary, run.output_dir).c_str(), stdout);
+  if (!run.video_path.empty()) std::printf("  written           %s (video)\n", run.video_path.c_str());
+  if (!run.audio_path.empty())
+    std::printf("  written           %s (a sonification of the simulation, not a recording)\n", run.audio_path.c_str());
   return summary.fell ? 2 : 0;
 }
 

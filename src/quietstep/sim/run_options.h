@@ -69,6 +69,10 @@ struct RunOptions {
   std::string output_dir;     // "" = write nothing
   std::string video_path;     // "" = no video; else an MP4 rendered off-screen (viz/video_recorder.h)
   viz::VideoOptions video;    // size, fps, camera of the video
+  // "" = no audio; else a WAV sonification of the run's noise proxies (experiments/sonification.h):
+  // made up from the simulation, not a recording.
+  std::string audio_path;
+  bool audio_walk_only = false;  // the audio from the walk's start (else from time 0, as the video)
 };
 
 // Phase boundaries of the start-up sequence (seconds of simulation time).
