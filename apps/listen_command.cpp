@@ -46,10 +46,11 @@ std::vector<float> walkAndSonify(const ListenCommand& c, const std::string& prof
   o.audio_path = wav;
   o.audio_walk_only = true;
   const experiments::RunSummary s = experiments::runSimulation(o);
-  std::printf("  %-13s impact proxy %.1f dB, motor proxy %.1f dB (re the proxies' units), touchdowns %.2f / %.2f m/s "
-              "mean / p95%s\n",
-              profile.c_str(), s.impact_noise_proxy_db, s.motor_noise_proxy_db, s.touchdown_speed_mean_mps,
-              s.touchdown_speed_p95_mps, s.fell ? ", FELL" : "");
+  std::printf(
+      "  %-13s impact proxy %.1f dB, motor proxy %.1f dB (re the proxies' units), touchdowns %.2f / %.2f m/s "
+      "mean / p95%s\n",
+      profile.c_str(), s.impact_noise_proxy_db, s.motor_noise_proxy_db, s.touchdown_speed_mean_mps,
+      s.touchdown_speed_p95_mps, s.fell ? ", FELL" : "");
   fell = fell || s.fell;
   return experiments::readWav(wav, nullptr);
 }

@@ -101,7 +101,9 @@ int main(int argc, char** argv) {
                   "Scenario YAML (config/scenarios/); --out, --duration, --controller, --seed, --estimator, "
                   "--realtime may override it");
 
-  run->add_option("--video", options.video_path, "Record the run to an MP4 (off-screen, headless; needs ffmpeg)");
+  run->add_option("--video", options.video_path,
+                  "Record the run to an MP4 (off-screen, headless; needs ffmpeg), its sound a sonification of the "
+                  "simulation as --audio writes");
   run->add_option("--audio", options.audio_path,
                   "Write a WAV sonification of the run's touchdowns and motor-noise proxy (made up from the "
                   "simulation, not a recording)");

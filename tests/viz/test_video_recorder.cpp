@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -157,12 +158,18 @@ TEST_F(Go1Scene, TrackingCameraFollowsTheTrunk) {
   EXPECT_GT(differingFraction(moved, floor_only), 0.05);
 }
 
-TEST_F(Go1Scene, RecordsAnMp4WithOneFramePerPeriod) {
+// A small, quick video: 160 x 120 at 25 fps.
+VideoOptions smallVideo(const std::string& output_path) {
   VideoOptions o;
-  o.output_path = path("run.mp4");
+  o.output_path = output_path;
   o.width = 160;
   o.height = 120;
   o.fps = 25.0;
+  return o;
+}
+
+TEST_F(Go1Scene, RecordsAnMp4WithOneFramePerPeriod) {
+  const VideoOptions o = smallVideo(path("run.mp4"));
   VideoRecorder recorder(model_.get(), o);
   int rendered = 0;
   // Frames are due at 0, 0.04, ..., 0.16 s: five in [0, 0.17).
@@ -199,6 +206,55 @@ TEST_F(Go1Scene, RecordsAnMp4WithOneFramePerPeriod) {
   EXPECT_EQ(fields["nb_read_frames"], "5");
   const std::string format = run("ffprobe -v error -show_entries format=format_name -of csv=p=0 '" + o.output_path + "'");
   EXPECT_THAT(format, HasSubstr("mp4"));
+}
+
+// A 16-bit mono WAV of a 440 Hz tone, written here (the viz library does not write sound).
+void writeToneWav(const std::string& path, double seconds, int rate) {
+  std::ofstream out(path, std::ios::binary);
+  const auto put = [&](std::uint32_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) out.put(static_cast<char>((v >> (8 * i)) & 0xFF));
+  };
+  const std::uint32_t n = static_cast<std::uint32_t>(seconds * rate);
+  out.write("RIFF", 4);
+  put(36 + 2 * n, 4);
+  out.write("WAVEfmt ", 8);
+  put(16, 4);
+  put(1, 2);
+  put(1, 2);
+  put(static_cast<std::uint32_t>(rate), 4);
+  put(static_cast<std::uint32_t>(2 * rate), 4);
+  put(2, 2);
+  put(16, 2);
+  out.write("data", 4);
+  put(2 * n, 4);
+  for (std::uint32_t i = 0; i < n; ++i)
+    put(static_cast<std::uint16_t>(static_cast<std::int16_t>(8000.0 * std::sin(2.0 * 3.14159265358979 * 440.0 * i / rate))),
+        2);
+}
+
+TEST_F(Go1Scene, AnAudioTrackIsAddedToTheFinishedVideo) {
+  const VideoOptions o = smallVideo(path("sound.mp4"));
+  {
+    VideoRecorder recorder(model_.get(), o);
+    while (data_->time < 1.0) {
+      recorder.addFrame(data_.get());
+      mj_step(model_.get(), data_.get());
+    }
+    recorder.finish();
+  }
+  const std::string wav = path("sound.wav");
+  writeToneWav(wav, 1.0, 16000);
+  addAudioTrack(o, wav);
+  EXPECT_FALSE(fs::exists(o.output_path + ".audio.mp4"));
+  if (!haveProgram("ffprobe")) GTEST_SKIP() << "ffprobe not installed: streams not checked";
+  const std::string streams =
+      run("ffprobe -v error -show_entries stream=codec_type,codec_name -of csv=p=0 '" + o.output_path + "'");
+  EXPECT_THAT(streams, HasSubstr("h264,video"));
+  EXPECT_THAT(streams, HasSubstr("aac,audio"));
+  // A sound file that is not there: ffmpeg's failure is the error, the video stays as it was.
+  const auto size = fs::file_size(o.output_path);
+  EXPECT_THROW(addAudioTrack(o, path("missing.wav")), std::runtime_error);
+  EXPECT_EQ(fs::file_size(o.output_path), size);
 }
 
 TEST_F(Go1Scene, FrameClockRepeatsFramesOverGapsAndRestartsOnReset) {

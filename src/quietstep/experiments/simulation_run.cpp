@@ -31,6 +31,9 @@ void addSolverStatistics(const control::LocomotionController& controller, RunSum
   summary.sensor_rejections = static_cast<double>(stats.sensor_rejections);
 }
 
+// Where the sonification goes: the --audio file, or next to the video for its sound track only.
+std::string soundPath(const sim::RunOptions& o) { return o.audio_path.empty() ? o.video_path + ".wav" : o.audio_path; }
+
 std::optional<viz::VideoRecorder> makeVideo(const sim::RunOptions& o, robot::MujocoRobot& robot) {
   if (o.video_path.empty()) return std::nullopt;
   viz::VideoOptions v = o.video;
@@ -70,8 +73,9 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
   std::optional<CsvLog> log;
   if (!o.output_dir.empty()) log.emplace(o.output_dir + "/log.csv");
   std::optional<viz::VideoRecorder> video = makeVideo(o, session.robot());
+  // The sound: for --audio, and for the video's sound track (a sonification, from time 0).
   std::optional<MotorSoundTrack> motor_sound;
-  if (!o.audio_path.empty()) motor_sound.emplace(session.config().control_dt);
+  if (!o.audio_path.empty() || video) motor_sound.emplace(session.config().control_dt);
 
   RunSummary summary;
   summary.controller = o.controller.name;
@@ -116,10 +120,16 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
     }
   }
   if (video) video->finish();
-  if (motor_sound)
-    writeWav(o.audio_path, sonify(session.robot().touchdowns(), *motor_sound, o.audio_walk_only ? timeline.walk_start : 0.0,
-                    session.robot().time()),
-             SonificationSettings{}.sample_rate);
+  if (motor_sound) {
+    const std::vector<float> audio = sonify(session.robot().touchdowns(), *motor_sound,
+                                            o.audio_walk_only ? timeline.walk_start : 0.0, session.robot().time());
+    writeWav(soundPath(o), audio, SonificationSettings{}.sample_rate);
+    // The video's sound track: the same sonification over the same time (both start at time 0).
+    if (video) {
+      viz::addAudioTrack(video->options(), soundPath(o));
+      if (o.audio_path.empty()) std::filesystem::remove(soundPath(o));
+    }
+  }
   metrics.addTouchdowns(session.robot().touchdowns(), timeline.walk_start);
   metrics.finish(summary);
   if (o.terrain.type == "course") summary.course_completed = courseCompleted(summary, sim::stairGeometry(o.terrain));

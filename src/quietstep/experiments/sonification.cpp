@@ -99,8 +99,8 @@ void writeWav(const std::string& path, const std::vector<float>& samples, int sa
     putLittleEndian(out, 1, 2);   // mono
     putLittleEndian(out, static_cast<std::uint32_t>(sample_rate), 4);
     putLittleEndian(out, static_cast<std::uint32_t>(2 * sample_rate), 4);  // bytes per second
-    putLittleEndian(out, 2, 2);                                             // bytes per frame
-    putLittleEndian(out, 16, 2);                                            // bits per sample
+    putLittleEndian(out, 2, 2);                                            // bytes per frame
+    putLittleEndian(out, 16, 2);                                           // bits per sample
     out.write("data", 4);
     putLittleEndian(out, data_bytes, 4);
     for (float s : samples) {
@@ -128,7 +128,8 @@ std::vector<float> readWav(const std::string& path, int* sample_rate) {
       data.compare(36, 4, "data") != 0)
     throw std::runtime_error("the audio file " + path + " is not a 16-bit PCM mono WAV as writeWav writes");
   const std::uint32_t bytes = getLittleEndian(data, 40, 4);
-  if (data.size() < 44 + static_cast<size_t>(bytes)) throw std::runtime_error("the audio file " + path + " is cut short");
+  if (data.size() < 44 + static_cast<size_t>(bytes))
+    throw std::runtime_error("the audio file " + path + " is cut short");
   if (sample_rate) *sample_rate = static_cast<int>(getLittleEndian(data, 24, 4));
   std::vector<float> samples(bytes / 2);
   for (size_t i = 0; i < samples.size(); ++i)

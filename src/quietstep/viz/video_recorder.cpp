@@ -199,13 +199,26 @@ std::string formatNumber(double v) {
   return s.str();
 }
 
-// An ffmpeg child reading raw RGB frames on its stdin. The pipe is a Unix socket pair so the
+// ffmpeg's arguments that encode raw RGB frames from its stdin into the MP4 of `o`.
+std::vector<std::string> encoderArguments(const VideoOptions& o) {
+  const std::string size = std::to_string(o.width) + "x" + std::to_string(o.height);
+  return {"-hide_banner", "-nostats", "-loglevel", "error", "-y",
+          // input: tightly packed RGB frames, top row first (flipped by the renderer)
+          "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", formatNumber(o.fps), "-i", "pipe:0",
+          // output: H.264 in MP4, playable everywhere
+          "-an", "-c:v", "libx264", "-preset", "veryfast", "-crf", std::to_string(o.crf), "-pix_fmt", "yuv420p",
+          "-movflags", "+faststart", "-f", "mp4", o.output_path};
+}
+
+// An ffmpeg child reading raw RGB frames (or nothing) on its stdin. The pipe is a Unix socket pair so the
 // frames can be sent with MSG_NOSIGNAL: a dead ffmpeg gives EPIPE (an exception), never a
 // SIGPIPE that would kill the whole program. Its stderr goes to an unlinked temporary file
 // that is quoted in error messages.
 class FfmpegProcess {
  public:
-  FfmpegProcess(const std::string& program, const VideoOptions& o) : output_(o.output_path), timeout_(o.ffmpeg_timeout) {
+  // `args`: ffmpeg's arguments after the program name; `output`: the file it writes (for messages).
+  FfmpegProcess(const std::string& program, std::vector<std::string> args, const std::string& output, double timeout)
+      : output_(output), timeout_(timeout) {
     const std::string exe = findProgram(program);
     if (exe.empty())
       throw std::runtime_error("video: '" + program +
@@ -223,13 +236,7 @@ class FfmpegProcess {
     shutdown(fds[0], SHUT_RD);  // we only write; ffmpeg only reads
     shutdown(fds[1], SHUT_WR);
 
-    const std::string size = std::to_string(o.width) + "x" + std::to_string(o.height);
-    std::vector<std::string> args = {exe, "-hide_banner", "-nostats", "-loglevel", "error", "-y",
-                                     // input: tightly packed RGB frames, top row first (flipped by the renderer)
-                                     "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", size, "-r", formatNumber(o.fps), "-i", "pipe:0",
-                                     // output: H.264 in MP4, playable everywhere
-                                     "-an", "-c:v", "libx264", "-preset", "veryfast", "-crf", std::to_string(o.crf),
-                                     "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", o.output_path};
+    args.insert(args.begin(), exe);
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -539,7 +546,7 @@ struct VideoRecorder::Impl {
   Impl(const mjModel* m, VideoOptions o)
       : options(std::move(o)),
         renderer(m, options.width, options.height, options.camera, options.quality),
-        ffmpeg(options.ffmpeg, options) {}
+        ffmpeg(options.ffmpeg, encoderArguments(options), options.output_path, options.ffmpeg_timeout) {}
 };
 
 VideoRecorder::VideoRecorder(const mjModel_* model, VideoOptions options) {
@@ -616,6 +623,27 @@ const VideoOptions& VideoRecorder::options() const { return impl_->options; }
 
 // ---------------------------------------------------------------------------------------------
 // PPM
+
+void addAudioTrack(const VideoOptions& options, const std::string& wav_path) {
+  const std::string& video = options.output_path;
+  const std::string muxed = video + ".audio.mp4";
+  // The video stream copied as it is, the WAV encoded to AAC; as long as the shorter of the two.
+  FfmpegProcess mux(options.ffmpeg,
+                    {"-hide_banner", "-nostats", "-loglevel", "error", "-y", "-i", video, "-i", wav_path, "-map",
+                     "0:v:0", "-map", "1:a:0", "-c:v", "copy", "-c:a", "aac", "-b:a", "96k", "-shortest", "-movflags",
+                     "+faststart", "-f", "mp4", muxed},
+                    muxed, options.ffmpeg_timeout);
+  try {
+    mux.finish();
+  } catch (...) {
+    std::remove(muxed.c_str());
+    throw;
+  }
+  if (std::rename(muxed.c_str(), video.c_str()) != 0) {
+    std::remove(muxed.c_str());
+    throw std::runtime_error("video: cannot replace '" + video + "' with its version with sound");
+  }
+}
 
 void writePpm(const std::string& path, const RgbImage& image) {
   if (image.width <= 0 || image.height <= 0 ||

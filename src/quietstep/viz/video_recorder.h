@@ -121,6 +121,11 @@ class VideoRecorder {
   std::unique_ptr<Impl> impl_;
 };
 
+// Adds the WAV at `wav_path` as the sound of the finished MP4 at options.output_path (ffmpeg: the
+// video copied, the sound encoded to AAC, the file replaced when it worked). Throws
+// std::runtime_error with ffmpeg's message when it fails or takes longer than options.ffmpeg_timeout.
+void addAudioTrack(const VideoOptions& options, const std::string& wav_path);
+
 // Binary PPM (P6): needs no image library. Throws std::runtime_error if the file cannot be written.
 void writePpm(const std::string& path, const RgbImage& image);
 // Reads a P6 PPM as written by writePpm (for tests and tools). Throws on a malformed file.
