@@ -3,9 +3,9 @@
 
   /usr/bin/python3 tools/plot_e2.py [SWEEP_DIR] [FIGURE_DIR]
 
-e2_noise_stride.png: the impact-noise proxy relative to the default-like profile at the same
-speed (dB(rel), a simulation proxy: 0 dB = default-like), touchdown speed and stride length
-against speed. e2_traces.png: forward velocity and pitch/roll-rate traces at 1.0 m/s.
+e2_noise_stride.png: the impact-noise proxy and the motor-and-gear noise proxy (with its Kd term)
+relative to the default-like profile at the same speed (dB(rel), simulation proxies: 0 dB =
+default-like), touchdown speed and stride length against speed. e2_traces.png: forward velocity and pitch/roll-rate traces at 1.0 m/s.
 Prints the Markdown table.
 """
 import csv
@@ -34,6 +34,8 @@ def main():
           " stride (m) | steps/s | RMS roll / pitch rate (rad/s) | vertical accel RMS (m/s²) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     rel = {p: [] for p in PROFILES}
+    motor = {p: [] for p in PROFILES}
+    damping = {p: [] for p in PROFILES}
     for s in speeds:
         base = get.get(("default-like", s))
         for p in PROFILES:
@@ -42,23 +44,31 @@ def main():
                 continue
             db = float(r["impact_noise_proxy_db"]) - float(base["impact_noise_proxy_db"]) if base else float("nan")
             rel[p].append(db)
+            for series, key in ((motor, "motor_noise_proxy_db"), (damping, "motor_damping_db")):
+                series[p].append(float(r[key]) - float(base[key]) if base else float("nan"))
             print(f"| {s} | {p} | {'yes' if r['fell'] == 'true' else 'no'} | {float(r['mean_forward_speed_mps']):.3f} | "
                   f"{db:+.1f} | {float(r['touchdown_speed_mean_mps']):.3f} / {float(r['touchdown_speed_p95_mps']):.3f} | "
                   f"{float(r['stride_length_m']):.3f} | {float(r['step_frequency_hz']):.2f} | "
                   f"{float(r['rms_roll_rate_radps']):.3f} / {float(r['rms_pitch_rate_radps']):.3f} | "
                   f"{float(r['vertical_accel_rms_mps2']):.2f} |")
 
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.5))
+    fig, axes = plt.subplots(1, 4, figsize=(14, 3.5))
     xs = [float(s) for s in speeds]
     for p in PROFILES:
         style = dict(color=COLORS[p], ls=STYLES[p], marker="o" if p == "quiet" else "s")
         axes[0].plot(xs, rel[p], label=p, **style)
         axes[1].plot(xs, [float(get[(p, s)]["touchdown_speed_mean_mps"]) for s in speeds], **style)
         axes[2].plot(xs, [float(get[(p, s)]["stride_length_m"]) for s in speeds], **style)
+        axes[3].plot(xs, motor[p], label=f"{p}: motor proxy", **style)
+        if p == "quiet":
+            axes[3].plot(xs, damping[p], color=COLORS[p], ls=":", marker="^", label="quiet: of it, the Kd term")
     axes[0].set_ylabel("impact-noise proxy, dB(rel)")
     axes[0].set_title("noise proxy (0 dB = default-like)", fontsize=10)
     axes[1].set_title("mean touchdown normal speed (m/s)", fontsize=10)
     axes[2].set_title("stride length (m)", fontsize=10)
+    axes[3].set_ylabel("dB(rel)")
+    axes[3].set_title("motor-and-gear proxy (0 dB = default-like)", fontsize=10)
+    axes[3].legend(fontsize=7)
     for ax in axes:
         ax.set_xlabel("commanded speed (m/s)")
         ax.grid(alpha=0.3)
