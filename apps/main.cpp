@@ -24,6 +24,11 @@
 
 namespace {
 
+// An empty --config would silently mean the strategy's default profile.
+const auto kProfileName = [](const std::string& name) {
+  return name.empty() ? std::string("needs a file name ('embedded' for the built-in defaults)") : std::string();
+};
+
 // With --scenario the file sets the run; these options may still override it.
 const std::vector<std::string> kScenarioOverrides = {"--out", "--realtime", "--duration", "--controller", "--seed",
                                                      "--estimator", "--video", "--audio"};
@@ -73,7 +78,8 @@ int main(int argc, char** argv) {
   run->add_option("--scene", options.scene, "Scene name in models/go1/scenes, or an MJCF path")->capture_default_str();
   run->add_option("--config", options.controller.profile,
                   "Controller YAML overriding the embedded defaults (default: config/quiet.yaml for nmpc, "
-                  "'embedded' (no file) for the convex MPCs)");
+                  "'embedded' (no file) for the convex MPCs)")
+      ->check(kProfileName);
   run->add_option("--out", options.output_dir, "Output folder for log.csv and summary.json ('' = none)")
       ->capture_default_str();
   run->add_option("--drag", options.drag_force, "Handler drag at the harness, N (backward, 45 deg up)")
@@ -116,7 +122,8 @@ int main(int argc, char** argv) {
               "pause), p: pause, q: quit");
   view->add_option("--controller", view_options.controller.name, "MPC strategy: " + controllers)->capture_default_str();
   view->add_option("--config", view_options.controller.profile,
-                   "Controller YAML (default: config/quiet.yaml for nmpc, 'embedded' for the convex MPCs)");
+                   "Controller YAML (default: config/quiet.yaml for nmpc, 'embedded' for the convex MPCs)")
+      ->check(kProfileName);
   view->add_option("--scene", view_options.scene, "Scene name or MJCF path")->capture_default_str();
   view->add_option("--speed", view_options.speed, "Initial forward speed command, m/s")->capture_default_str();
   view->add_option("--yaw-rate", view_options.yaw_rate, "Initial yaw-rate command, rad/s")->capture_default_str();

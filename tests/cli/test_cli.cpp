@@ -37,12 +37,18 @@ TEST(Cli, BadInputGivesOneErrorLineAndNonZeroExit) {
     EXPECT_EQ(lineCount(r.out), 1) << args << ": " << r.out;
     EXPECT_NE(r.out.find("error"), std::string::npos) << r.out;
   }
-  for (const char* args : {"run --speed fast", "run --bogus", ""}) {
+  for (const char* args : {"run --speed fast", "run --bogus", "", "run --config ''"}) {
     const Result r = runCli(args);
     EXPECT_EQ(r.status, 1) << args;
     EXPECT_EQ(lineCount(r.out), 1) << args << ": " << r.out;
   }
   EXPECT_NE(runCli("run --speed fast").out.find("--speed"), std::string::npos);
+  EXPECT_NE(runCli("run --config ''").out.find("--config"), std::string::npos);
+  // A directory or an empty file as the profile: one line naming it.
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  const Result r = runCli("run --config " + dir + " --out ''");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find(dir + "' is a directory"), std::string::npos) << r.out;
 }
 
 TEST(Cli, ScenarioAndSweepErrorsAreOneLine) {

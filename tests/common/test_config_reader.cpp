@@ -287,5 +287,24 @@ TEST_F(YamlFileTest, MalformedYamlIsAConfigErrorNamingTheFile) {
   EXPECT_CONFIG_ERROR_NAMING(loadYamlFile(bad_indent), bad_indent);
 }
 
+TEST_F(YamlFileTest, ADuplicateKeyIsNamed) {
+  const std::string top = writeFile("duplicate_top.yaml", "mpc:\n  horizon: 16\nmpc:\n  horizon: 8\n");
+  EXPECT_CONFIG_ERROR_NAMING(loadYamlFile(top), "'mpc' twice");
+  const std::string nested = writeFile("duplicate_nested.yaml", "gait:\n  swing_time: 0.3\n  swing_time: 0.2\n");
+  EXPECT_CONFIG_ERROR_NAMING(loadYamlFile(nested), "'gait.swing_time' twice");
+  const std::string in_list = writeFile("duplicate_list.yaml", "pushes:\n  - {start: 1, start: 2}\n");
+  EXPECT_CONFIG_ERROR_NAMING(loadYamlFile(in_list), "'pushes[0].start' twice");
+  // The same key in two different mappings is fine.
+  EXPECT_NO_THROW(loadYamlFile(writeFile("same_key.yaml", "a: {x: 1}\nb: {x: 2}\n")));
+}
+
+TEST_F(YamlFileTest, AnEmptyFileADirectoryAndAHugeFileAreNamed) {
+  const std::string empty = writeFile("empty.yaml", "# only a comment\n");
+  EXPECT_CONFIG_ERROR_NAMING(loadYamlFile(empty), empty + "' is empty");
+  EXPECT_CONFIG_ERROR_NAMING(loadYamlFile(::testing::TempDir()), "is a directory");
+  const std::string huge = writeFile("huge.yaml", "a: \"" + std::string(2 << 20, 'x') + "\"\n");
+  EXPECT_CONFIG_ERROR_NAMING(loadYamlFile(huge), "at most 1 MiB");
+}
+
 }  // namespace
 }  // namespace quietstep

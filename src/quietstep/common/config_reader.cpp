@@ -1,7 +1,9 @@
 #include "quietstep/common/config_reader.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace quietstep {
@@ -131,14 +133,48 @@ void ConfigReader::rejectUnknownKeys() const {
   }
 }
 
+namespace {
+
+constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;  // a configuration is a page or two of YAML
+
+// yaml-cpp keeps the first of two equal keys without a word: a second `mpc:` block would be
+// ignored. Every mapping of the document is checked; `path` names the mapping in messages.
+void rejectDuplicateKeys(const YAML::Node& node, const std::string& path, const std::string& filename) {
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "<non-scalar key>";
+      const std::string full = path.empty() ? key : path + "." + key;
+      if (!seen.insert(key).second) throw ConfigError("config: '" + filename + "' has the key '" + full + "' twice");
+      rejectDuplicateKeys(kv.second, full, filename);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      rejectDuplicateKeys(node[i], path + "[" + std::to_string(i) + "]", filename);
+  }
+}
+
+}  // namespace
+
 YAML::Node loadYamlFile(const std::string& filename) {
+  std::error_code error;
+  if (std::filesystem::is_directory(filename, error))
+    throw ConfigError("config: '" + filename + "' is a directory, not a YAML file");
+  const std::uintmax_t bytes = std::filesystem::file_size(filename, error);
+  if (!error && bytes > kMaxConfigBytes)
+    throw ConfigError("config: '" + filename + "' is " + std::to_string(bytes) +
+                      " bytes; a configuration file is at most 1 MiB");
   std::ifstream in(filename);
   if (!in) throw ConfigError("config: cannot open file '" + filename + "'");
+  YAML::Node root;
   try {
-    return YAML::Load(in);
+    root = YAML::Load(in);
   } catch (const YAML::Exception& e) {
     throw ConfigError("config: '" + filename + "' is not valid YAML: " + e.what());
   }
+  if (!root || root.IsNull()) throw ConfigError("config: '" + filename + "' is empty (no keys)");
+  rejectDuplicateKeys(root, "", filename);
+  return root;
 }
 
 }  // namespace quietstep

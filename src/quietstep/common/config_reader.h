@@ -43,7 +43,8 @@ class ConfigReader {
   std::set<std::string> used_;
 };
 
-// Loads a YAML file; throws ConfigError naming the file on a missing file or a syntax error.
+// Loads a YAML file; throws ConfigError naming the file when it is missing, a directory, over 1 MiB,
+// empty, not valid YAML, or has a key twice in one mapping (naming the key).
 YAML::Node loadYamlFile(const std::string& filename);
 
 }  // namespace quietstep
