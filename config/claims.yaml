@@ -186,7 +186,7 @@ claims:
     experiment: e2
     check: difference
     metric: impact_noise_proxy_db
-    group_by: [speed]
+    group_by: [speed, sensors.seed]
     a: {profile: quiet}
     b: {profile: default-like}
     op: "<="
@@ -198,13 +198,13 @@ claims:
     experiment: e2
     check: difference
     metric: impact_noise_proxy_db
-    group_by: [speed]
+    group_by: [speed, sensors.seed]
     a: {profile: quiet}
     b: {profile: default-like}
     op: "<="
     threshold: -4.5
     status: met
-    smoke: {speed: "1.0"}
+    smoke: {speed: "1.0", sensors.seed: "101"}
   - id: e2-touchdown-mean-0.2
     source: goal
     claim: "At 1.0 m/s the quiet profile's feet touch down at 0.2 m/s or less on average (issue 16)"
@@ -225,14 +225,14 @@ claims:
     op: "<="
     threshold: 0.35
     status: met  # 0.332 with the late-foot descent (0.81 before), report of b577d7b
-    smoke: {profile: quiet, speed: "1.0"}
+    smoke: {profile: quiet, speed: "1.0", sensors.seed: "101"}
   - id: e2-motor-6-db
     source: goal
     claim: "The quiet profile is at least 6 dB(rel) below the default-like profile at every speed on the motor-and-gear noise proxy (issue 16)"
     experiment: e2
     check: difference
     metric: motor_noise_proxy_db
-    group_by: [speed]
+    group_by: [speed, sensors.seed]
     a: {profile: quiet}
     b: {profile: default-like}
     op: "<="

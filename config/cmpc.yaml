@@ -12,6 +12,9 @@ swing:                                  # swing-foot trajectories (planning/swin
   apex_height: 0.08                     # m above the higher of lift-off, touchdown and the terrain between [0.01, 0.25]
   lift_fraction: 0.35                   # share of the swing rising (the paper: 35 % up, 65 % down) [0.1, 0.9]
   step_up_delay: 0                      # share of the swing x, y wait on a step up (< lift_fraction) [0, 0.5]
+  landing_speed: 0                      # m/s down over the last landing_height of the descent; 0: the descent ends at rest [0, 1]
+  landing_height: 0.01                  # m above the touchdown the landing at landing_speed starts (at most half the descent's time) [0.001, 0.05]
+  landing_depth: 0                      # m below the touchdown the landing reaches at the scheduled touchdown (a lagging foot still lands on time) [0, 0.03]
 foothold:                               # Raibert + capture-point footholds (planning/foothold_planner.h)
   capture_gain_scale: 1                 # times sqrt(h/g), the capture-point gain [0, 3]
   max_offset: 0.25                      # m, clamp of the whole offset from the hip (Raibert, capture point, turn, external force) [0.01, 0.5]

@@ -30,3 +30,11 @@ contact_detection: {late_descent_speed: 0.3}
 # descent that rolled the trunk more: docs/experiments.md).
 disturbance_observer: {enabled: true, plan_with_force: false, bandwidth: 0.5}
 foothold: {external_force_gain: 1, external_force_dead_band: 6}
+# The swing feet follow their paths closely: the WBIC's swing-foot task nearly critically damped (kp
+# 1000 /s^2, kd 60 /s, damping ratio 0.95). With the embedded 500 / 10 (ratio 0.22) a foot overshot its
+# apex by 1 cm and landed up to 2 cm late at 1.2 m/s, caught by the late descent at 0.3 m/s: touchdowns
+# at 0.30 m/s on average at 1.0 m/s, 0.19 with these gains (1500 / 75 gave 0.16 but rolled the trunk
+# more turning on a mu 0.3 floor). These are the WBIC's task gains (its feedforward torque), not the
+# joints' Kd 0.5 above.
+wbic:
+  foot: {kp: [1000, 1000, 1000], kd: [60, 60, 60]}

@@ -30,3 +30,26 @@ def walk_columns(log_path, names):
             for n in names:
                 out[n].append(float(row[n]))
     return out
+
+
+def mean_rows(data, keys):
+    """One row per value of `keys` (the sensor seeds pooled): numeric fields averaged, fell true if any
+    run fell, failure_time_s the earliest fall; `runs` the number of rows pooled."""
+    groups = {}
+    for r in data:
+        groups.setdefault(tuple(r[k] for k in keys), []).append(r)
+    out = []
+    for runs in groups.values():
+        row = dict(runs[0])
+        for key in row:
+            try:
+                row[key] = str(sum(float(r[key]) for r in runs) / len(runs))
+            except (TypeError, ValueError):
+                pass
+        falls = [r for r in runs if r["fell"] == "true"]
+        row["fell"] = "true" if falls else "false"
+        if falls:
+            row["failure_time_s"] = str(min(float(r["failure_time_s"]) for r in falls))
+        row["runs"] = str(len(runs))
+        out.append(row)
+    return out

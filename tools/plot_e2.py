@@ -5,8 +5,10 @@
 
 e2_noise_stride.png: the impact-noise proxy and the motor-and-gear noise proxy (with its Kd term)
 relative to the default-like profile at the same speed (dB(rel), simulation proxies: 0 dB =
-default-like), touchdown speed and stride length against speed. e2_traces.png: forward velocity and pitch/roll-rate traces at 1.0 m/s.
-Prints the Markdown table.
+default-like), touchdown speed and stride length against speed, each the mean over the sensor seeds.
+e2_touchdowns.png: histograms of the touchdowns' normal speed at 1.0 m/s, both profiles, all seeds
+(each run's touchdowns.csv). e2_traces.png: forward velocity and pitch/roll-rate traces at 1.0 m/s
+(the first seed). Prints the Markdown table.
 """
 import csv
 import os
@@ -17,18 +19,47 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from experiment_log import COLORS, STYLES, walk_columns  # noqa: E402
+from experiment_log import COLORS, STYLES, mean_rows, walk_columns  # noqa: E402
 
 PROFILES = ["default-like", "quiet"]
+
+
+def touchdown_speeds(sweep_dir, run):
+    """The normal speeds of a run's touchdowns while walking (its touchdowns.csv), m/s."""
+    path = os.path.join(sweep_dir, run["run"], "touchdowns.csv")
+    if not os.path.exists(path):
+        return []
+    return [float(e["normal_speed_mps"]) for e in csv.DictReader(open(path)) if e["walking"] == "1"]
+
+
+def plot_touchdown_histograms(sweep_dir, runs, figure_dir, speed="1.0"):
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    bins = [0.025 * k for k in range(41)]  # 0-1 m/s
+    for p in PROFILES:
+        speeds = [v for r in runs if r["profile"] == p and r["speed"] == speed for v in touchdown_speeds(sweep_dir, r)]
+        if not speeds:
+            continue
+        ordered = sorted(speeds)
+        p95 = ordered[min(len(ordered) - 1, int(0.95 * len(ordered)))]
+        ax.hist(speeds, bins=bins, color=COLORS[p], alpha=0.55, histtype="stepfilled",
+                label=f"{p}: {len(speeds)} touchdowns, mean {sum(speeds) / len(speeds):.2f}, p95 {p95:.2f} m/s")
+    ax.axvline(0.35, color="0.3", ls=":", lw=1)
+    ax.set_xlabel(f"touchdown normal speed (m/s), {speed} m/s commanded, all sensor seeds")
+    ax.set_ylabel("touchdowns")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.set_title("E2 touchdown speeds (simulation; the dotted line: issue 16's p95 goal)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figure_dir, "e2_touchdowns.png"), dpi=70)
 
 
 def main():
     sweep_dir = sys.argv[1] if len(sys.argv) > 1 else "out/experiments/e2"
     figure_dir = sys.argv[2] if len(sys.argv) > 2 else "docs/figures"
     os.makedirs(figure_dir, exist_ok=True)
-    rows = list(csv.DictReader(open(os.path.join(sweep_dir, "results.csv"))))
-    speeds = sorted({r["speed"] for r in rows}, key=float)
-    get = {(r["profile"], r["speed"]): r for r in rows}
+    runs = list(csv.DictReader(open(os.path.join(sweep_dir, "results.csv"))))
+    speeds = sorted({r["speed"] for r in runs}, key=float)
+    get = {(r["profile"], r["speed"]): r for r in mean_rows(runs, ["profile", "speed"])}
 
     print("| speed (m/s) | profile | fell | speed (m/s) | noise proxy dB(rel) | touchdown speed mean / p95 (m/s) |"
           " stride (m) | steps/s | RMS roll / pitch rate (rad/s) | vertical accel RMS (m/s²) |")
@@ -77,9 +108,12 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(figure_dir, "e2_noise_stride.png"), dpi=70)
 
+    plot_touchdown_histograms(sweep_dir, runs, figure_dir)
+
+    first_seed = min((r["sensors.seed"] for r in runs), key=float)
     fig, axes = plt.subplots(3, 1, figsize=(9, 6), sharex=True)
     for p in PROFILES:
-        log = os.path.join(sweep_dir, f"profile={p},speed=1.0", "log.csv")
+        log = os.path.join(sweep_dir, f"profile={p},speed=1.0,sensors.seed={first_seed}", "log.csv")
         if not os.path.exists(log):
             continue
         c = walk_columns(log, ["vx", "wx_body", "wy_body"])

@@ -25,6 +25,8 @@ import re
 import subprocess
 import sys
 
+from experiment_log import mean_rows
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
@@ -123,7 +125,7 @@ def block_e1(report):
 
 
 def block_e2(report):
-    data = rows(report, "e2")
+    data = mean_rows(rows(report, "e2"), ["profile", "speed"])
     base = {r["speed"]: r for r in data if r["profile"] == "default-like"}
 
     def rel(r, key):
@@ -138,10 +140,13 @@ def block_e2(report):
                       pair(r, "touchdown_speed_mean_mps", "touchdown_speed_p95_mps"), num(r, "stride_length_m"),
                       f"{per_step:.3f}", num(r, "step_frequency_hz", "{:.2f}"),
                       pair(r, "rms_roll_rate_radps", "rms_pitch_rate_radps"), num(r, "vertical_accel_rms_mps2", "{:.2f}")])
-    return table(["speed (m/s)", "profile", "fell", "speed (m/s)", "impact proxy dB(rel)", "motor proxy dB(rel)",
-                  "of it, k_d term dB(rel)", "touchdown speed mean / p95 (m/s)", "stride (m)",
-                  "body travel per step (m)", "strides/s", "RMS roll / pitch rate (rad/s)",
-                  "vertical accel RMS (m/s²)"], lines)
+    seeds = len({r["sensors.seed"] for r in rows(report, "e2")})
+    return (f"Means over {seeds} sensor seeds per cell (the dB(rel) columns: the mean of the levels, the "
+            "default-like profile's at the same speed subtracted).\n\n" +
+            table(["speed (m/s)", "profile", "fell", "speed (m/s)", "impact proxy dB(rel)", "motor proxy dB(rel)",
+                   "of it, k_d term dB(rel)", "touchdown speed mean / p95 (m/s)", "stride (m)",
+                   "body travel per step (m)", "strides/s", "RMS roll / pitch rate (rad/s)",
+                   "vertical accel RMS (m/s²)"], lines))
 
 
 def block_e3(report):

@@ -1,4 +1,5 @@
-# E2: quiet vs default-like profile at 0.6 / 0.8 / 1.0 / 1.2 m/s.
+# E2: quiet vs default-like profile at 0.6 / 0.8 / 1.0 / 1.2 m/s, sensor seeds 101-103 (evaluation:
+# the landing and the swing-foot gains of the quiet profile were tuned on seeds 1-3).
 # Run: quietstep sweep config/experiments/e2-noise.yaml; figures: /usr/bin/python3 tools/plot_e2.py
 name: e2-noise
 base: config/scenarios/e2-noise.yaml
@@ -13,3 +14,4 @@ matrix:
     - {label: "0.8", command.vx: 0.8}
     - {label: "1.0", command.vx: 1.0}
     - {label: "1.2", command.vx: 1.2}
+  sensors.seed: [101, 102, 103]

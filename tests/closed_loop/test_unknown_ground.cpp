@@ -111,6 +111,8 @@ experiments::RunSummary dragWalk(const std::string& overrides, unsigned seed) {
 const std::string kOnSchedule = "contact_detection: {late_descent_speed: 0}";  // feet counted on at touchdown
 // The footholds as before the external-force offset (the quiet profiles have it).
 const std::string kFootholdsIgnoreTheForce = "foothold: {external_force_gain: 0}";
+// The swing-foot task as before the quiet profiles damped it (the embedded gains).
+const std::string kLooseSwingFeet = "wbic: {foot: {kp: [500, 500, 500], kd: [10, 10, 10]}}";
 
 // A late foot keeps descending (contact_detection.late_descent_speed, on in the quiet profiles):
 // under the handler's 25 N the front feet of the slow trot meet the ground up to 45 ms after their
@@ -131,9 +133,11 @@ TEST(UnknownGround, ALateFootDescendingLowersTheRollRateUnderTheDrag) {
 // steadies the slow trot when feet are counted on at their scheduled touchdown and the footholds
 // ignore the force (measured 0.50 -> 0.36 rad/s RMS roll rate over 20 s; 0.19 without the drag).
 // With the late-foot descent of the quiet profiles it does not help (0.32 -> 0.65 rad/s on seed 1:
-// docs/experiments.md), so the profiles leave the force to the footholds.
+// docs/experiments.md), so the profiles leave the force to the footholds. Nor with their damped
+// swing-foot task (wbic.foot 1000 / 60: 0.455 -> 0.441 rad/s here), so this runs with the embedded
+// 500 / 10 under which it was measured.
 TEST(UnknownGround, PlanningWithTheEstimatedDragLowersTheRollRate) {
-  const std::string base = kOnSchedule + "\n" + kFootholdsIgnoreTheForce;
+  const std::string base = kOnSchedule + "\n" + kFootholdsIgnoreTheForce + "\n" + kLooseSwingFeet;
   const experiments::RunSummary off = dragWalk(base + "\ndisturbance_observer: {enabled: false}", 1);
   const experiments::RunSummary on =
       dragWalk(base + "\ndisturbance_observer: {enabled: true, plan_with_force: true}", 1);

@@ -283,6 +283,24 @@ TEST(StrideSummary, ConstantRateTrotHasItsStrideAndFrequency) {
   EXPECT_NEAR(s.step_frequency_hz, 1.0 / period, 1e-12);
 }
 
+TEST(StrideSummary, ABounceIsNotAStride) {
+  // One foot steps every 0.5 s, 0.2 m further on; after every touchdown it bounces and touches
+  // again 35 ms later, 1 mm on. The strides are the steps', not the bounces'.
+  std::vector<robot::TouchdownEvent> events;
+  for (int k = 0; k < 6; ++k) {
+    for (double bounce : {0.0, 0.035}) {
+      robot::TouchdownEvent e;
+      e.time_s = 1.0 + 0.5 * k + bounce;
+      e.foot_position_world = Vec3(0.2 * k + (bounce > 0.0 ? 0.001 : 0.0), 0.0, 0.02);
+      events.push_back(e);
+    }
+  }
+  const StrideSummary s = strideSummary(events);
+  EXPECT_EQ(s.strides, 5);
+  EXPECT_NEAR(s.stride_length_m, 0.2, 1e-12);
+  EXPECT_NEAR(s.step_frequency_hz, 2.0, 1e-12);
+}
+
 TEST(StrideSummary, OneTouchdownPerLegHasNoStride) {
   std::vector<robot::TouchdownEvent> events(4);
   for (int leg = 0; leg < 4; ++leg) events[leg].leg = leg;

@@ -259,5 +259,79 @@ TEST(SwingTrajectoryTerrain, ClearanceCeilingAndStepUpDelay) {
   EXPECT_THROW(SwingTrajectory(Vec3::Zero(), Vec3::Zero(), 0.25, bad), std::invalid_argument);
 }
 
+// A landing: the descent arrives landing_height above the touchdown moving down at landing_speed,
+// keeps that speed to landing_depth below it at the scheduled touchdown; position, velocity and
+// acceleration stay continuous (velocity and acceleration the derivatives of position).
+SwingSettings landing(double speed, double height, double depth) {
+  SwingSettings s{0.08, 0.35};
+  s.landing_speed = speed;
+  s.landing_height = height;
+  s.landing_depth = depth;
+  return s;
+}
+
+TEST(SwingTrajectoryLanding, ArrivesAtTheLandingSpeedAndKeepsIt) {
+  const Vec3 liftoff(0.0, 0.0, 0.02), touchdown(0.3, 0.02, 0.02);
+  const double duration = 0.286, speed = 0.1, height = 0.005, depth = 0.004;
+  const SwingTrajectory swing(liftoff, touchdown, duration, landing(speed, height, depth));
+  const double landing_time = (height + depth) / speed;  // 0.09 s, under half the 0.186 s descent
+  const double landing_start = duration - landing_time;
+  EXPECT_NEAR(swing.position(landing_start).z(), touchdown.z() + height, 1e-12);
+  EXPECT_NEAR(swing.position(duration).z(), touchdown.z() - depth, 1e-12);
+  EXPECT_NEAR(swing.position(duration - depth / speed).z(), touchdown.z(), 1e-12);  // ground reached early
+  for (const double t : {landing_start - 1e-9, landing_start + 1e-9, duration - 0.05, duration}) {
+    EXPECT_NEAR(swing.velocity(t).z(), -speed, 1e-6) << t;
+    EXPECT_NEAR(swing.acceleration(t).z(), 0.0, 1e-4) << t;
+  }
+  // x and y are those of the swing without a landing.
+  const SwingTrajectory plain(liftoff, touchdown, duration, SwingSettings{0.08, 0.35});
+  for (int k = 0; k <= 20; ++k) {
+    const double t = duration * k / 20.0;
+    EXPECT_EQ(swing.position(t).head<2>(), plain.position(t).head<2>()) << t;
+  }
+  // The approach never goes below where the landing starts before the landing does (no overshoot).
+  for (int k = 0; k < 200; ++k) {
+    const double t = 0.35 * duration + (landing_start - 0.35 * duration) * k / 200.0;
+    ASSERT_GE(swing.position(t).z(), touchdown.z() + height - 1e-12) << t;
+    ASSERT_LE(swing.velocity(t).z(), 1e-12) << t;
+  }
+}
+
+TEST(SwingTrajectoryLanding, DerivativesMatchCentralDifferences) {
+  constexpr double h = 1e-5;
+  const double duration = 0.286;
+  const SwingTrajectory swing(Vec3(0.0, 0.0, 0.02), Vec3(0.3, 0.02, 0.0), duration, landing(0.12, 0.006, 0.004));
+  const double landing_start = duration - 0.01 / 0.12;
+  for (int k = 0; k < 400; ++k) {
+    const double t = h + (duration - 2.0 * h) * (k + 0.5) / 400.0;
+    const Vec3 fd_velocity = (swing.position(t + h) - swing.position(t - h)) / (2.0 * h);
+    ASSERT_LT((swing.velocity(t) - fd_velocity).cwiseAbs().maxCoeff(), 1e-6) << t;
+    // The jerk jumps at the apex and where the landing starts: there the difference is only O(h).
+    if (std::abs(t - 0.35 * duration) < 2.0 * h || std::abs(t - landing_start) < 2.0 * h) continue;
+    const Vec3 fd_acceleration = (swing.velocity(t + h) - swing.velocity(t - h)) / (2.0 * h);
+    ASSERT_LT((swing.acceleration(t) - fd_acceleration).cwiseAbs().maxCoeff(), 1e-3) << t;
+  }
+}
+
+TEST(SwingTrajectoryLanding, AShortSwingLandsInHalfItsDescent) {
+  // A 0.1 s retried swing has 65 ms of descent: the 0.13 s landing is cut to half of it (32.5 ms),
+  // its height and depth in proportion.
+  const double duration = 0.1, speed = 0.1, height = 0.005, depth = 0.008;
+  const SwingTrajectory swing(Vec3(0.0, 0.0, 0.02), Vec3(0.05, 0.0, 0.02), duration, landing(speed, height, depth));
+  const double landing_time = 0.5 * 0.65 * duration;
+  const double share = speed * landing_time / (height + depth);
+  EXPECT_NEAR(swing.position(duration - landing_time).z(), 0.02 + share * height, 1e-12);
+  EXPECT_NEAR(swing.position(duration).z(), 0.02 - share * depth, 1e-12);
+  EXPECT_NEAR(swing.velocity(duration - 0.5 * landing_time).z(), -speed, 1e-12);
+}
+
+TEST(SwingTrajectoryLanding, InvalidLandingSettingsThrow) {
+  const Vec3 a(0.0, 0.0, 0.0), b(0.1, 0.0, 0.0);
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, landing(-0.1, 0.005, 0.0)); }, "landing_speed");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, landing(kNaN, 0.005, 0.0)); }, "landing_speed");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, landing(0.1, 0.0, 0.0)); }, "landing_height");
+  expectInvalid([&] { SwingTrajectory(a, b, 0.2, landing(0.1, 0.005, -0.001)); }, "landing_depth");
+}
+
 }  // namespace
 }  // namespace quietstep::planning

@@ -143,10 +143,13 @@ StrideSummary strideSummary(const std::vector<robot::TouchdownEvent>& events) {
   double length_sum = 0.0, period_sum = 0.0;
   for (auto& [leg, list] : by_leg) {
     std::sort(list.begin(), list.end(), [](auto* a, auto* b) { return a->time_s < b->time_s; });
+    const robot::TouchdownEvent* step = list.front();  // the first touch of the current step
     for (size_t k = 1; k < list.size(); ++k) {
-      length_sum += (list[k]->foot_position_world - list[k - 1]->foot_position_world).head<2>().norm();
-      period_sum += list[k]->time_s - list[k - 1]->time_s;
+      if (list[k]->time_s - step->time_s < kSameStepWindow) continue;  // a bounce
+      length_sum += (list[k]->foot_position_world - step->foot_position_world).head<2>().norm();
+      period_sum += list[k]->time_s - step->time_s;
       ++s.strides;
+      step = list[k];
     }
   }
   if (s.strides == 0 || !(period_sum > 0.0)) return s;

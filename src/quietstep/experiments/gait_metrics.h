@@ -147,7 +147,10 @@ SpeedSummary touchdownNormalSpeed(const std::vector<robot::TouchdownEvent>& even
 
 // Stepping of each leg from its consecutive touchdowns: the stride length is the horizontal
 // distance between them (world frame), the step frequency 1 / the mean time between them
-// (each foot's stepping rate, i.e. the gait-cycle frequency). Pooled over all legs.
+// (each foot's stepping rate, i.e. the gait-cycle frequency). Pooled over all legs. A foot that
+// bounces off the ground and touches again within kSameStepWindow of its touchdown is still on the
+// same step: the re-touch is an impact (the noise proxies count it) but not a stride.
+constexpr double kSameStepWindow = 0.1;  // s, well under any gait's cycle (>= 0.4 s)
 struct StrideSummary {
   int strides = 0;               // consecutive same-leg touchdown pairs
   double stride_length_m = 0.0;  // mean

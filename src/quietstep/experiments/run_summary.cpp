@@ -110,7 +110,8 @@ std::string summaryText(const RunSummary& s, const std::string& out_dir) {
       s.estimator.c_str(), s.estimate_velocity_rms_error_mps, 1e3 * s.estimate_height_rms_error_m, s.sensor_rejections);
   t += strprintf("  wall time         %.1f s\n", s.wall_time_s);
   if (!out_dir.empty())
-    t += strprintf("  written           %s/log.csv, %s/summary.json\n", out_dir.c_str(), out_dir.c_str());
+    t += strprintf("  written           %s/log.csv, %s/touchdowns.csv, %s/summary.json\n", out_dir.c_str(),
+                   out_dir.c_str(), out_dir.c_str());
   return t;
 }
 

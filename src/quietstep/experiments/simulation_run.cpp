@@ -47,6 +47,21 @@ void writeSummary(const std::string& dir, const RunSummary& summary) {
   json << summary.toJson();
 }
 
+// The simulator's touchdowns (robot/touchdown_monitor.h), one row each; `walking` marks those the
+// summary's touchdown and noise metrics count (from the walk's start).
+void writeTouchdowns(const std::string& path, const std::vector<robot::TouchdownEvent>& events, double walk_start) {
+  std::ofstream csv(path);
+  if (!csv) throw std::runtime_error("run: cannot write " + path);
+  csv << "t,leg,walking,normal_speed_mps,tangential_speed_mps,effective_mass_kg,peak_normal_force_n,"
+         "foot_x,foot_y,foot_z,normal_z\n";
+  for (const robot::TouchdownEvent& e : events)
+    csv << e.time_s << "," << legName(static_cast<Leg>(e.leg)) << "," << (e.time_s >= walk_start ? 1 : 0) << ","
+        << e.normal_speed_mps << "," << e.tangential_speed_mps << "," << e.effective_mass_kg << ","
+        << e.peak_normal_force_n << "," << e.foot_position_world.x() << "," << e.foot_position_world.y() << ","
+        << e.foot_position_world.z() << "," << e.normal_world.z() << "\n";
+  if (!csv) throw std::runtime_error("run: cannot write " + path);
+}
+
 // The controller's elevation map (perception on): one row per known cell.
 void writeMap(const std::string& path, const control::MapTerrain& terrain) {
   std::ofstream csv(path);
@@ -135,7 +150,10 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
   if (o.terrain.type == "course") summary.course_completed = courseCompleted(summary, sim::stairGeometry(o.terrain));
   addSolverStatistics(session.controller(), summary);
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (!o.output_dir.empty()) writeSummary(o.output_dir, summary);
+  if (!o.output_dir.empty()) {
+    writeTouchdowns(o.output_dir + "/touchdowns.csv", session.robot().touchdowns(), timeline.walk_start);
+    writeSummary(o.output_dir, summary);
+  }
   if (!o.output_dir.empty() && session.controller().terrain() != nullptr)
     writeMap(o.output_dir + "/map.csv", *session.controller().terrain());
   return summary;

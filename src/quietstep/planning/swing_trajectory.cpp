@@ -41,6 +41,15 @@ void validate(double duration, const SwingSettings& params) {
   if (!(params.step_up_delay >= 0.0 && params.step_up_delay < params.lift_fraction)) {
     throwInvalid("step_up_delay", str(params.step_up_delay), "must be in [0, lift_fraction)");
   }
+  if (!(params.landing_speed >= 0.0 && std::isfinite(params.landing_speed))) {
+    throwInvalid("landing_speed", str(params.landing_speed), "must be finite and >= 0");
+  }
+  if (!(params.landing_height > 0.0 && std::isfinite(params.landing_height))) {
+    throwInvalid("landing_height", str(params.landing_height), "must be finite and > 0");
+  }
+  if (!(params.landing_depth >= 0.0 && std::isfinite(params.landing_depth))) {
+    throwInvalid("landing_depth", str(params.landing_depth), "must be finite and >= 0");
+  }
 }
 
 // A path that climbs (a step up ahead) holds x, y for the first step_up_delay of the swing.
@@ -62,6 +71,17 @@ Smoothstep smoothstep(double u) {
 
 enum class Order { Position, Velocity, Acceleration };
 
+// The quintic Hermite basis of an end velocity: g(u) = -4 u^3 + 7 u^4 - 3 u^5 has value, slope and
+// curvature 0 at u = 0, and value 0, slope 1, curvature 0 at u = 1 (negative in between: a segment
+// that arrives moving does not overshoot its end point).
+Smoothstep endVelocityBasis(double u) {
+  const double u2 = u * u;
+  const double u3 = u2 * u;
+  return {u3 * (-4.0 + 7.0 * u - 3.0 * u2),  //
+          u2 * (-12.0 + 28.0 * u - 15.0 * u2),  //
+          u * (-24.0 + 84.0 * u - 60.0 * u2)};
+}
+
 // One smoothstep segment from a to b over a time span, evaluated at time t since the segment
 // start (t within [0, span]); the chain rule gives the 1/span and 1/span^2 factors.
 double segment(double a, double b, double t, double span, Order order) {
@@ -71,6 +91,42 @@ double segment(double a, double b, double t, double span, Order order) {
   const double delta = b - a;
   if (order == Order::Velocity) return delta * s.ds / span;
   return delta * s.dds / (span * span);
+}
+
+// A segment from a (at rest) to b, arriving with velocity v_end (acceleration zero at both ends).
+double segmentArriving(double a, double b, double v_end, double t, double span, Order order) {
+  const double u = std::clamp(t / span, 0.0, 1.0);
+  const double g = [&] {
+    const Smoothstep basis = endVelocityBasis(u);
+    return order == Order::Position ? basis.s : order == Order::Velocity ? basis.ds / span : basis.dds / (span * span);
+  }();
+  return segment(a, b, t, span, order) + v_end * span * g;
+}
+
+// Where a landing starts within a descent of `span` s: its time and its height above the touchdown.
+struct LandingTiming {
+  double start_time, start_height;
+};
+
+LandingTiming landingTiming(double span, const SwingSettings& params) {
+  const double landing_span = params.landing_height + params.landing_depth;
+  const double landing_time = std::min(landing_span / params.landing_speed, 0.5 * span);
+  // The share of the landing that fits (1 unless capped), taken from its height and depth alike.
+  const double share = params.landing_speed * landing_time / landing_span;
+  const double start_time = span - landing_time;
+  return {start_time, share * params.landing_height};
+}
+
+// The descent from the apex: at rest to the touchdown, or with a landing, a quintic to landing_height
+// above it that arrives at landing_speed and then that speed to landing_depth below it.
+double descent(double apex_z, double touchdown_z, double t, double span, const SwingSettings& params, Order order) {
+  if (params.landing_speed <= 0.0) return segment(apex_z, touchdown_z, t, span, order);
+  const LandingTiming landing = landingTiming(span, params);
+  const double landing_start_z = touchdown_z + landing.start_height;
+  if (t < landing.start_time)
+    return segmentArriving(apex_z, landing_start_z, -params.landing_speed, t, landing.start_time, order);
+  if (order == Order::Position) return landing_start_z - params.landing_speed * (t - landing.start_time);
+  return order == Order::Velocity ? -params.landing_speed : 0.0;
 }
 
 // The whole swing at time t (already clamped to [0, duration]).
@@ -89,7 +145,7 @@ Vec3 evaluate(const Vec3& p0, const Vec3& p1, const Apex& apex, double duration,
   const double apex_z = std::max(std::min(top + params.apex_height, apex.ceiling_z), top + apex.min_clearance);
   const double t_apex = params.lift_fraction * duration;
   out.z() = t < t_apex ? segment(p0.z(), apex_z, t, t_apex, order)
-                       : segment(apex_z, p1.z(), t - t_apex, duration - t_apex, order);
+                       : descent(apex_z, p1.z(), t - t_apex, duration - t_apex, params, order);
   return out;
 }
 
@@ -128,7 +184,8 @@ void SwingTrajectory::setClearance(double clearance_z) {
 }
 
 // Clamping t is enough for the derivatives to vanish outside [0, duration]: the smoothstep's
-// first and second derivatives are zero at both ends.
+// first and second derivatives are zero at both ends. With a landing the vertical velocity stays
+// -landing_speed at and after the end (a late foot carries on down: FootstepPlanner's late descent).
 Vec3 SwingTrajectory::position(double t) const {
   return evaluate(liftoff_, touchdown_, Apex{clearance_z_, ceiling_z_, min_clearance_}, duration_, params_, clampTime(t, duration_), Order::Position);
 }
@@ -146,6 +203,12 @@ void describe(SettingsVisitor& v, SwingSettings& s) {
           "m above the higher of lift-off, touchdown and the terrain between");
   v.field("lift_fraction", s.lift_fraction, {0.1, 0.9}, "share of the swing rising (the paper: 35 % up, 65 % down)");
   v.field("step_up_delay", s.step_up_delay, {0.0, 0.5}, "share of the swing x, y wait on a step up (< lift_fraction)");
+  v.field("landing_speed", s.landing_speed, {0.0, 1.0},
+          "m/s down over the last landing_height of the descent; 0: the descent ends at rest");
+  v.field("landing_height", s.landing_height, {0.001, 0.05},
+          "m above the touchdown the landing at landing_speed starts (at most half the descent's time)");
+  v.field("landing_depth", s.landing_depth, {0.0, 0.03},
+          "m below the touchdown the landing reaches at the scheduled touchdown (a lagging foot still lands on time)");
 }
 
 }  // namespace quietstep::planning
