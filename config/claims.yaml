@@ -114,7 +114,7 @@ claims:
     b: {controller: cmpc-fixed}
     op: "<"
     threshold: 1.0
-    status: open
+    status: met  # worst 0.976 (swing 0.20) since the quiet profiles' damped swing-foot task, report of 4927b17
   # ---- E1 drag: 1.2 m/s under the handler's 25 N drag alone, against the undisturbed walk
   - id: e1-drag-nmpc-roll-1.5x
     source: goal
@@ -214,7 +214,8 @@ claims:
     metric: touchdown_speed_mean_mps
     op: "<="
     threshold: 0.2
-    status: open
+    status: met  # worst 0.188 on seeds 101-103 with the damped swing-foot task (0.302 before), report of 4927b17
+    smoke: {profile: quiet, speed: "1.0", sensors.seed: "101"}
   - id: e2-touchdown-p95-0.35
     source: goal
     claim: "At 1.0 m/s 95 % of the quiet profile's touchdowns are at 0.35 m/s or less (issue 16)"
@@ -224,7 +225,7 @@ claims:
     metric: touchdown_speed_p95_mps
     op: "<="
     threshold: 0.35
-    status: met  # 0.332 with the late-foot descent (0.81 before), report of b577d7b
+    status: met  # 0.332 with the late-foot descent (0.81 before), report of b577d7b; worst 0.282 on seeds 101-103 (4927b17)
     smoke: {profile: quiet, speed: "1.0", sensors.seed: "101"}
   - id: e2-motor-6-db
     source: goal

@@ -42,6 +42,8 @@ def mean_rows(data, keys):
     for runs in groups.values():
         row = dict(runs[0])
         for key in row:
+            if all(r[key] == row[key] for r in runs):
+                continue  # the grouping axes, and any field the seeds share, stay as written
             try:
                 row[key] = str(sum(float(r[key]) for r in runs) / len(runs))
             except (TypeError, ValueError):

@@ -95,6 +95,23 @@ TEST(Cli, RunWritesTheLogAndSummary) {
   EXPECT_GT(rows, 1000);  // 3.5 s at 500 Hz
 }
 
+// A full disk: the shell's file-size limit stands in for it (writes past it fail with EFBIG; SIGXFSZ
+// ignored, which the command inherits). The run is an error naming the file it could not write, with
+// a non-zero exit, and leaves no half-written output (nor a .tmp) behind.
+TEST(Cli, AFullDiskIsAnErrorAndLeavesNoHalfWrittenFile) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "quietstep_full_disk_test";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const Result r = quietstep::test::runShell("sh -c \"trap '' XFSZ; ulimit -f 400; exec " + std::string(QUIETSTEP_CLI) +
+                                             " run --duration 1 --speed 0.5 --out " + dir.string() + "\"");
+  EXPECT_NE(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("log.csv"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("failed"), std::string::npos) << r.out;
+  EXPECT_EQ(lineCount(r.out), 1) << r.out;
+  for (const char* name : {"log.csv", "log.csv.tmp", "summary.json", "summary.json.tmp"})
+    EXPECT_FALSE(std::filesystem::exists(dir / name)) << name;
+}
+
 // quietstep listen: both profiles' walks sonified, and the A/B file that holds one, a second's
 // silence and the other.
 TEST(Cli, ListenWritesBothProfilesAndTheirComparison) {

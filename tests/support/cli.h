@@ -14,8 +14,9 @@ struct CliResult {
   std::string out;  // stdout and stderr
 };
 
-inline CliResult runCli(const std::string& args) {
-  const std::string cmd = std::string(QUIETSTEP_CLI) + " " + args + " 2>&1";
+// A shell command line (its stderr joined to stdout).
+inline CliResult runShell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   CliResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
   if (pipe == nullptr) return r;
@@ -25,5 +26,7 @@ inline CliResult runCli(const std::string& args) {
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return r;
 }
+
+inline CliResult runCli(const std::string& args) { return runShell(std::string(QUIETSTEP_CLI) + " " + args); }
 
 }  // namespace quietstep::test

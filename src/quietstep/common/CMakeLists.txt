@@ -16,6 +16,7 @@ add_library(qs_common
   robot_io.cpp
   realtime_loop.cpp
   json.cpp
+  atomic_file.cpp
 )
 add_dependencies(qs_common qs_build_info)
 target_include_directories(qs_common PUBLIC ${PROJECT_SOURCE_DIR}/src)

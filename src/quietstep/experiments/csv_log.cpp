@@ -12,8 +12,7 @@ std::string jointName(int i) {
 }
 }  // namespace
 
-CsvLog::CsvLog(const std::string& path) : out_(path) {
-  if (!out_) throw std::runtime_error("sim: cannot write the log '" + path + "'");
+CsvLog::CsvLog(const std::string& path) : file_(path, "the log"), out_(file_.stream()) {
   out_.precision(6);
   writeHeader();
 }
@@ -92,6 +91,7 @@ void CsvLog::writeEstimate(const sim::TickSample& s) {
   out_ << "," << s.info->friction_coefficient;
   for (int k = 0; k < 3; ++k) out_ << "," << s.info->external_force_world[k];
   out_ << "\n";
+  file_.check();  // a full disk ends the run with an error naming the log, not at its end
 }
 
 }  // namespace quietstep::experiments

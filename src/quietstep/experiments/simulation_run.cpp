@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "quietstep/common/atomic_file.h"
 #include "quietstep/common/build_info.h"
 #include "quietstep/common/statistics.h"
 #include "quietstep/experiments/csv_log.h"
@@ -42,16 +43,16 @@ std::optional<viz::VideoRecorder> makeVideo(const sim::RunOptions& o, robot::Muj
 }
 
 void writeSummary(const std::string& dir, const RunSummary& summary) {
-  std::ofstream json(dir + "/summary.json");
-  if (!json) throw std::runtime_error("run: cannot write " + dir + "/summary.json");
-  json << summary.toJson();
+  AtomicFile json(dir + "/summary.json", "the run summary");
+  json.stream() << summary.toJson();
+  json.commit();
 }
 
 // The simulator's touchdowns (robot/touchdown_monitor.h), one row each; `walking` marks those the
 // summary's touchdown and noise metrics count (from the walk's start).
 void writeTouchdowns(const std::string& path, const std::vector<robot::TouchdownEvent>& events, double walk_start) {
-  std::ofstream csv(path);
-  if (!csv) throw std::runtime_error("run: cannot write " + path);
+  AtomicFile file(path, "the touchdowns");
+  std::ofstream& csv = file.stream();
   csv << "t,leg,walking,normal_speed_mps,tangential_speed_mps,effective_mass_kg,peak_normal_force_n,"
          "foot_x,foot_y,foot_z,normal_z\n";
   for (const robot::TouchdownEvent& e : events)
@@ -59,13 +60,13 @@ void writeTouchdowns(const std::string& path, const std::vector<robot::Touchdown
         << e.normal_speed_mps << "," << e.tangential_speed_mps << "," << e.effective_mass_kg << ","
         << e.peak_normal_force_n << "," << e.foot_position_world.x() << "," << e.foot_position_world.y() << ","
         << e.foot_position_world.z() << "," << e.normal_world.z() << "\n";
-  if (!csv) throw std::runtime_error("run: cannot write " + path);
+  file.commit();
 }
 
 // The controller's elevation map (perception on): one row per known cell.
 void writeMap(const std::string& path, const control::MapTerrain& terrain) {
-  std::ofstream csv(path);
-  if (!csv) throw std::runtime_error("run: cannot write " + path);
+  AtomicFile file(path, "the elevation map");
+  std::ofstream& csv = file.stream();
   const perception::ElevationMap& map = terrain.map();
   csv << "x,y,height,variance,steppability,edge\n";
   for (int ix = 0; ix < map.cellsPerSide(); ++ix)
@@ -76,6 +77,7 @@ void writeMap(const std::string& path, const control::MapTerrain& terrain) {
       csv << p.x() << "," << p.y() << "," << c.height << "," << c.variance << "," << c.steppability << ","
           << (c.edge ? 1 : 0) << "\n";
     }
+  file.commit();
 }
 
 }  // namespace
@@ -134,6 +136,7 @@ RunSummary runSimulation(const sim::RunOptions& o, const TickObserver& observer)
       break;
     }
   }
+  if (log) log->finish();
   if (video) video->finish();
   if (motor_sound) {
     const std::vector<float> audio = sonify(session.robot().touchdowns(), *motor_sound,

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "quietstep/common/atomic_file.h"
+
 namespace quietstep::experiments {
 
 namespace {
@@ -86,37 +88,26 @@ std::vector<float> concatenate(const std::vector<float>& first, double gap_s, co
 
 void writeWav(const std::string& path, const std::vector<float>& samples, int sample_rate) {
   if (sample_rate <= 0) throw std::invalid_argument("writeWav: the sample rate must be > 0");
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error("cannot write the audio file " + path);
-    const std::uint32_t data_bytes = static_cast<std::uint32_t>(2 * samples.size());
-    out.write("RIFF", 4);
-    putLittleEndian(out, 36 + data_bytes, 4);
-    out.write("WAVEfmt ", 8);
-    putLittleEndian(out, 16, 4);  // PCM format chunk size
-    putLittleEndian(out, 1, 2);   // PCM
-    putLittleEndian(out, 1, 2);   // mono
-    putLittleEndian(out, static_cast<std::uint32_t>(sample_rate), 4);
-    putLittleEndian(out, static_cast<std::uint32_t>(2 * sample_rate), 4);  // bytes per second
-    putLittleEndian(out, 2, 2);                                            // bytes per frame
-    putLittleEndian(out, 16, 2);                                           // bits per sample
-    out.write("data", 4);
-    putLittleEndian(out, data_bytes, 4);
-    for (float s : samples) {
-      const long v = std::lround(std::clamp(static_cast<double>(s), -1.0, 1.0) * 32767.0);
-      putLittleEndian(out, static_cast<std::uint32_t>(static_cast<std::int16_t>(v)) & 0xFFFF, 2);
-    }
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("writing the audio file " + path + " failed (disk full?)");
-    }
+  AtomicFile file(path, "the audio file", std::ios::binary);
+  std::ofstream& out = file.stream();
+  const std::uint32_t data_bytes = static_cast<std::uint32_t>(2 * samples.size());
+  out.write("RIFF", 4);
+  putLittleEndian(out, 36 + data_bytes, 4);
+  out.write("WAVEfmt ", 8);
+  putLittleEndian(out, 16, 4);  // PCM format chunk size
+  putLittleEndian(out, 1, 2);   // PCM
+  putLittleEndian(out, 1, 2);   // mono
+  putLittleEndian(out, static_cast<std::uint32_t>(sample_rate), 4);
+  putLittleEndian(out, static_cast<std::uint32_t>(2 * sample_rate), 4);  // bytes per second
+  putLittleEndian(out, 2, 2);                                            // bytes per frame
+  putLittleEndian(out, 16, 2);                                           // bits per sample
+  out.write("data", 4);
+  putLittleEndian(out, data_bytes, 4);
+  for (float s : samples) {
+    const long v = std::lround(std::clamp(static_cast<double>(s), -1.0, 1.0) * 32767.0);
+    putLittleEndian(out, static_cast<std::uint32_t>(static_cast<std::int16_t>(v)) & 0xFFFF, 2);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write the audio file " + path);
-  }
+  file.commit();
 }
 
 std::vector<float> readWav(const std::string& path, int* sample_rate) {

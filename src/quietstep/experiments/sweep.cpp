@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 
+#include "quietstep/common/atomic_file.h"
 #include "quietstep/common/build_info.h"
 #include "quietstep/common/config_reader.h"
 #include "quietstep/common/paths.h"
@@ -243,7 +244,9 @@ SweepResult runSweep(const Sweep& sweep, const SweepOptions& options) {
       const fs::path tmp = out / (run.folder + ".tmp");
       fs::remove_all(tmp);  // a run interrupted last time
       fs::create_directories(tmp);
-      std::ofstream(tmp / "scenario.yaml") << scenarioText(run);
+      AtomicFile scenario((tmp / "scenario.yaml").string(), "the run's scenario");
+      scenario.stream() << scenarioText(run);
+      scenario.commit();
       running.push_back({startRun(options, tmp), todo[next]});
       ++next;
     }
@@ -286,8 +289,9 @@ void writeSweepTables(const Sweep& sweep) {
       for (const auto& kv : s) keys.push_back(kv.first.Scalar());
     rows.emplace_back(&run, s);
   }
-  std::ofstream csv(out / "results.csv"), md(out / "results.md");
-  if (!csv || !md) throw std::runtime_error("sweep: cannot write the results in " + out.string());
+  AtomicFile csv_file((out / "results.csv").string(), "the sweep's results");
+  AtomicFile md_file((out / "results.md").string(), "the sweep's results");
+  std::ofstream &csv = csv_file.stream(), &md = md_file.stream();
   auto value = [](const YAML::Node& s, const std::string& k) { return s[k] ? s[k].Scalar() : std::string(); };
   // CSV fields with a comma (the run folders, failure reasons) are quoted.
   auto field = [](const std::string& v) {
@@ -315,6 +319,8 @@ void writeSweepTables(const Sweep& sweep) {
     csv << "\n";
     md << "\n";
   }
+  csv_file.commit();
+  md_file.commit();
 }
 
 }  // namespace quietstep::experiments
