@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "quietstep/common/atomic_file.h"
 #include "quietstep/common/build_info.h"
 #include "quietstep/common/config_reader.h"
 #include "quietstep/common/json.h"
@@ -131,7 +132,8 @@ std::vector<CheckedClaim> checkClaims(const ReportOptions& options, const std::v
     }
     c.result = evaluateClaim(c.claim, experimentRuns(*e));
   }
-  std::ofstream json(projectPath((fs::path(options.out_dir) / "claims.json").string()));
+  AtomicFile file(projectPath((fs::path(options.out_dir) / "claims.json").string()), "the claims' verdicts");
+  std::ofstream& json = file.stream();
   json << "{\"commit\": " << jsonString(buildCommit()) << ", \"claims\": [\n";
   for (size_t i = 0; i < checked.size(); ++i) {
     const CheckedClaim& c = checked[i];
@@ -144,6 +146,7 @@ std::vector<CheckedClaim> checkClaims(const ReportOptions& options, const std::v
          << "}" << (i + 1 < checked.size() ? "," : "") << "\n";
   }
   json << "]}\n";
+  file.commit();
   return checked;
 }
 
@@ -181,8 +184,8 @@ std::string machineDescription() {
 
 void writeReportInfo(const ReportOptions& options, const std::vector<ExperimentOutcome>& outcomes,
                      double wall_time_s) {
-  std::ofstream json(projectPath((fs::path(options.out_dir) / "report.json").string()));
-  if (!json) throw std::runtime_error("report: cannot write " + options.out_dir + "/report.json");
+  AtomicFile file(projectPath((fs::path(options.out_dir) / "report.json").string()), "the report's record");
+  std::ofstream& json = file.stream();
   json << "{\n  \"commit\": " << jsonString(buildCommit()) << ",\n  \"date\": " << jsonString(today())
        << ",\n  \"machine\": " << jsonString(machineDescription()) << ",\n  \"jobs\": " << options.jobs
        << ",\n  \"wall_time_s\": " << jsonNumber(wall_time_s, 6) << ",\n  \"experiments\": [";
@@ -193,6 +196,7 @@ void writeReportInfo(const ReportOptions& options, const std::vector<ExperimentO
          << ", \"wall_time_s\": " << jsonNumber(o.result.wall_time_s, 6) << "}";
   }
   json << "]\n}\n";
+  file.commit();
 }
 
 }  // namespace quietstep::experiments

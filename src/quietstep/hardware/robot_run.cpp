@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "quietstep/common/atomic_file.h"
 #include "quietstep/common/json.h"
 #include "quietstep/common/realtime_loop.h"
 #include "quietstep/common/so3.h"
@@ -273,9 +274,9 @@ class RobotRun {
   }
 
   static void writeSummary(const std::string& path, const RobotRunRecord& r) {
-    std::ofstream out(path);
-    if (!out) throw std::runtime_error("robot: cannot write " + path);
-    out << summaryJson(r);
+    AtomicFile out(path, "the robot run's summary");
+    out.stream() << summaryJson(r);
+    out.commit();
   }
 
   RobotOptions o_;

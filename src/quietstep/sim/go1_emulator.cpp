@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "quietstep/common/atomic_file.h"
 #include "quietstep/common/json.h"
 #include "quietstep/common/so3.h"
 #include "quietstep/common/text_format.h"
@@ -472,9 +473,9 @@ class Go1Emulator::Impl {
   }
 
   void writeSummary(const std::string& path) const {
-    std::ofstream out(path);
-    if (!out) throw std::runtime_error("emulate-go1: cannot write " + path);
-    out << summary_.toJson();
+    AtomicFile out(path, "the emulator's summary");
+    out.stream() << summary_.toJson();
+    out.commit();
   }
 
   Go1EmulatorConfig config_;
