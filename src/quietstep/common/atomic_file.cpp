@@ -31,10 +31,8 @@ void AtomicFile::check() {
 }
 
 void AtomicFile::commit() {
-  out_.flush();
+  out_.close();  // flushes; a failed write or close leaves the stream failed
   check();
-  out_.close();
-  if (out_.fail()) fail("disk full or file too large?");
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) fail(std::string("rename: ") + std::strerror(errno));
   committed_ = true;
 }

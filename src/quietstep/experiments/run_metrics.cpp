@@ -12,12 +12,7 @@ namespace {
 // the body's motion (< 10 Hz); the control rate (500 Hz) resolves it up to 250 Hz
 // (docs/references.md [motor-noise-proxy]).
 constexpr double kMotorNoiseCutoffHz = 20.0;
-}  // namespace
 
-RunMetrics::RunMetrics(double steady_start, double commanded_height, const Vec12& rotor_inertia)
-    : steady_start_(steady_start), commanded_height_(commanded_height), rotor_inertia_(rotor_inertia) {}
-
-namespace {
 // The damping term of the motor law, k_d (q̇_des - q̇), of the command sent this tick at the true
 // joint velocities (the motors' own encoders).
 Vec12 dampingTorque(const LowCommand& command, const Vec12& joint_velocity) {
@@ -31,6 +26,9 @@ Vec12 dampingTorque(const LowCommand& command, const Vec12& joint_velocity) {
   return tau;
 }
 }  // namespace
+
+RunMetrics::RunMetrics(double steady_start, double commanded_height, const Vec12& rotor_inertia)
+    : steady_start_(steady_start), commanded_height_(commanded_height), rotor_inertia_(rotor_inertia) {}
 
 void RunMetrics::add(const sim::TickSample& s) {
   // The trunk's vertical acceleration: the mean over the tick (backward difference of the

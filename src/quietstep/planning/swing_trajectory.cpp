@@ -82,25 +82,28 @@ Smoothstep endVelocityBasis(double u) {
           u * (-24.0 + 84.0 * u - 60.0 * u2)};
 }
 
+// amplitude x a basis function of the normalised time u = t / span (clamped to [0, 1]), or its time
+// derivatives: the chain rule gives the 1/span and 1/span^2 factors.
+double inTime(Smoothstep (*basis)(double), double amplitude, double t, double span, Order order) {
+  const Smoothstep b = basis(std::clamp(t / span, 0.0, 1.0));
+  if (order == Order::Position) return amplitude * b.s;
+  return order == Order::Velocity ? amplitude * b.ds / span : amplitude * b.dds / (span * span);
+}
+
 // One smoothstep segment from a to b over a time span, evaluated at time t since the segment
-// start (t within [0, span]); the chain rule gives the 1/span and 1/span^2 factors.
+// start (t within [0, span]).
 double segment(double a, double b, double t, double span, Order order) {
-  const Smoothstep s = smoothstep(std::clamp(t / span, 0.0, 1.0));
   // (1 - s) a + s b rather than a + s (b - a), so both end points are reproduced exactly.
-  if (order == Order::Position) return (1.0 - s.s) * a + s.s * b;
-  const double delta = b - a;
-  if (order == Order::Velocity) return delta * s.ds / span;
-  return delta * s.dds / (span * span);
+  if (order == Order::Position) {
+    const double s = inTime(smoothstep, 1.0, t, span, order);
+    return (1.0 - s) * a + s * b;
+  }
+  return inTime(smoothstep, b - a, t, span, order);
 }
 
 // A segment from a (at rest) to b, arriving with velocity v_end (acceleration zero at both ends).
 double segmentArriving(double a, double b, double v_end, double t, double span, Order order) {
-  const double u = std::clamp(t / span, 0.0, 1.0);
-  const double g = [&] {
-    const Smoothstep basis = endVelocityBasis(u);
-    return order == Order::Position ? basis.s : order == Order::Velocity ? basis.ds / span : basis.dds / (span * span);
-  }();
-  return segment(a, b, t, span, order) + v_end * span * g;
+  return segment(a, b, t, span, order) + inTime(endVelocityBasis, v_end * span, t, span, order);
 }
 
 // Where a landing starts within a descent of `span` s: its time and its height above the touchdown.
